@@ -1,0 +1,14 @@
+# Figure 3: the Cannon toy task. VIP-I and VIP-M (n_act = 5, P_z = 10) against CRKR,
+# evaluated every 50 episodes at 20 fixed random situations, median over 20 trials.
+name: fig3-cannon
+description: Figure 3 - Cannon, VIP-I vs VIP-M vs CRKR, 20 trials.
+seed: 0
+trials: 20
+plant: {name: cannon}
+budget: {episodes: 3000, batch_size: 1}
+evaluation: {every: 50, n_eval: 20}
+metric: distance
+variants:
+  VIP-I: {learner: vip-i, hyper: {n_act: 5, P_z: 10}}
+  VIP-M: {learner: vip-m, hyper: {n_act: 5, P_z: 10}}
+  CRKR: {learner: crkr, hyper: {bandwidth: [2.0, 0.3], lam: 0.5}}

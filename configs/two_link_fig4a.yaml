@@ -1,0 +1,17 @@
+# Figure 4a: 2-link balancing, a single push F = 25 N s. VIP learning all diagonal
+# entries of the covariance (VIP-full) and with them fixed (VIP-diag) against CMA-ES
+# ("we use the maximum value seen so far for the plot of CMA-ES": report: best).
+# 30 samples per policy (batch_size), n_act = 5, P_z = 300. The paper: one VIP-full trial
+# runs for 10 h, so run this on a cluster (--ray-address); plant.actors spreads rollouts.
+name: fig4a-two-link-single-force
+description: Figure 4a - 2-link, F = 25 Ns, VIP-full vs VIP-diag vs CMA-ES.
+seed: 0
+trials: 20
+plant: {name: two_link, options: {force: 25.0}, actors: 0}
+budget: {episodes: 15000, batch_size: 30}
+evaluation: {every: 300, n_eval: 1}
+metric: success
+variants:
+  VIP-full: {learner: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: true}}
+  VIP-diag: {learner: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: false}}
+  CMA-ES: {learner: cmaes, hyper: {popsize: 30, report: best}}

@@ -1,0 +1,17 @@
+# Smoke variant of two_link_fig5a.yaml: VIP-single at two forces only.
+name: fig5a-two-link-multi-force-smoke
+description: Figure 5a smoke - 2-link multi-force, I- vs M-projection vs VIP-single.
+seed: 0
+trials: 2
+plant: {name: two_link, options: {force_range: [0.0, 25.0]}, actors: 0}
+budget: {episodes: 60, batch_size: 30}
+evaluation: {every: 30, n_eval: 5}
+metric: success
+learner: {name: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: false}}
+variants:
+  VIP-I: {projection: I}
+  VIP-M: {projection: M}
+  VIP-single:
+    projection: I
+    plant: {options: {force_noise: [-1.25, 1.25]}}
+    sweep: {plant.force: [12.5, 25.0]}

@@ -1,0 +1,240 @@
+"""``vip-sweep``: run a config on Ray, log to MLflow, compare the results.
+
+Exit status: 0 done, 1 some trials failed, 2 a bad config or bad arguments, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import click
+from mlflow.tracking import MlflowClient
+
+from sweep import tracking
+from sweep.config import ConfigError
+
+
+def _store_dir(store) -> Path:
+    return Path(store or os.environ.get("VIP_STORE") or ".").resolve()
+
+
+def _tracking_uri(uri, store) -> str:
+    return (
+        uri
+        or os.environ.get("MLFLOW_TRACKING_URI")
+        or tracking.default_tracking_uri(_store_dir(store))
+    )
+
+
+_uri_option = click.option(
+    "--tracking-uri",
+    default=None,
+    help="MLflow tracking URI (default: $MLFLOW_TRACKING_URI, else sqlite in --store).",
+)
+_store_option = click.option(
+    "--store",
+    default=None,
+    help="Directory of the default store: mlflow.db, mlruns/, outputs/ (default: $VIP_STORE or .).",
+)
+
+
+@click.group()
+def cli():
+    """vip-sweep: parameter sweeps of vip learners on Ray, tracked in MLflow."""
+
+
+@cli.command()
+@click.argument("config_path", metavar="CONFIG", type=click.Path(dir_okay=False))
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="Override a key.")
+@click.option("--ray-address", envvar="RAY_ADDRESS", default=None, help="Join this Ray cluster.")
+@_uri_option
+@_store_option
+@click.option("--workers", type=int, default=None, help="CPUs of the local Ray (default: all).")
+@click.option(
+    "--output-dir", default=None, help="Where the PNG and CSV go (default: STORE/outputs)."
+)
+@click.option("--progress/--no-progress", default=True)
+def run(config_path, overrides, ray_address, tracking_uri, store, workers, output_dir, progress):
+    """Run every (sweep point, seed) trial of CONFIG that MLflow does not hold yet."""
+    from sweep import config as config_mod
+
+    try:
+        config = config_mod.load(config_path, list(overrides))
+    except ConfigError as exc:
+        click.echo(f"vip-sweep: invalid config: {exc}", err=True)
+        sys.exit(2)
+    if workers is not None and workers < 1:
+        click.echo(f"vip-sweep: --workers must be >= 1, got {workers}", err=True)
+        sys.exit(2)
+    from sweep.runner import run_sweep
+
+    store_dir = _store_dir(store)
+    uri = _tracking_uri(tracking_uri, store)
+    artifact_root = store_dir / "mlruns" if uri.startswith("sqlite:") else None
+    store_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        report = run_sweep(
+            config,
+            tracking_uri=uri,
+            artifact_root=artifact_root,
+            output_dir=output_dir or store_dir / "outputs",
+            store_dir=store_dir,
+            ray_address=ray_address,
+            workers=workers,
+            echo=lambda m: click.echo(m, err=True),
+            show_progress=progress,
+        )
+    except KeyboardInterrupt:
+        sys.exit(130)
+    click.echo(format_rows(report.rows, "table", config.metric))
+    click.echo(f"\nMLflow: {uri}  experiment '{config.name}' (id {report.experiment_id})", err=True)
+    if report.plot:
+        click.echo(f"learning curves: {report.plot}", err=True)
+    click.echo(f"table: {report.table}", err=True)
+    if report.errors:
+        click.echo(f"{len(report.errors)} trials failed:", err=True)
+        for message in report.errors:
+            click.echo("  " + message, err=True)
+        sys.exit(1)
+
+
+@cli.command()
+@click.argument("config_path", metavar="CONFIG", type=click.Path(dir_okay=False))
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE")
+def validate(config_path, overrides):
+    """Check CONFIG (building every learner once) and list its sweep points."""
+    from sweep import config as config_mod
+
+    try:
+        config = config_mod.load(config_path, list(overrides))
+    except ConfigError as exc:
+        click.echo(f"vip-sweep: invalid config: {exc}", err=True)
+        sys.exit(2)
+    click.echo(f"{config.name}: {len(config.points)} points x {config.trials} trials")
+    for point in config.points:
+        click.echo(f"  {config.point_key(point)}  {point.label}  {point.learner} {point.hyper}")
+
+
+def _pick_experiment(client, name):
+    if name:
+        exp = client.get_experiment_by_name(name)
+        if exp is None:
+            click.echo(f"vip-sweep: no experiment {name!r} in this store", err=True)
+            sys.exit(2)
+        return exp
+    exps = tracking.vip_experiments(client)
+    if not exps:
+        click.echo("vip-sweep: no vip experiments in this store (run one first)", err=True)
+        sys.exit(2)
+    return max(exps, key=lambda e: e.last_update_time or 0)
+
+
+@cli.command()
+@click.option("--experiment", default=None, help="Experiment (config) name; default: the latest.")
+@click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table")
+@_uri_option
+@_store_option
+def compare(experiment, fmt, tracking_uri, store):
+    """Per sweep point: median and quartiles of the final cost and metrics, best first."""
+    client = MlflowClient(_tracking_uri(tracking_uri, store))
+    exp = _pick_experiment(client, experiment)
+    rows = tracking.summary_rows(client, exp.experiment_id)
+    if fmt == "table":
+        click.echo(f"experiment: {exp.name}")
+    click.echo(format_rows(rows, fmt))
+
+
+@cli.command()
+@_uri_option
+@_store_option
+def status(tracking_uri, store):
+    """Every vip experiment in the store: points and trials finished / failed / unfinished."""
+    client = MlflowClient(_tracking_uri(tracking_uri, store))
+    exps = tracking.vip_experiments(client)
+    if not exps:
+        click.echo("no vip experiments in this store")
+        return
+    for exp in sorted(exps, key=lambda e: e.name):
+        parents = tracking.search(client, [exp.experiment_id], f"tags.`{tracking.ROLE}` = 'point'")
+        children = tracking.search(client, [exp.experiment_id], f"tags.`{tracking.ROLE}` = 'trial'")
+        expected = sum(int(p.data.params.get("trials", 0)) for p in parents)
+        counts = {}
+        for c in children:
+            counts[c.info.status] = counts.get(c.info.status, 0) + 1
+        done_points = sum(p.info.status == "FINISHED" for p in parents)
+        click.echo(
+            f"{exp.name}: {done_points}/{len(parents)} points complete, "
+            f"{counts.get('FINISHED', 0)}/{expected} trials finished, "
+            f"{counts.get('FAILED', 0)} failed, {counts.get('RUNNING', 0)} unfinished"
+            f"  [{exp.tags.get('vip.config', '')}]"
+        )
+
+
+@cli.command()
+@_uri_option
+@_store_option
+@click.option("--host", default="127.0.0.1")
+@click.option("--port", default=5000, type=int)
+def ui(tracking_uri, store, host, port):
+    """The MLflow UI on the store that ``run`` uses."""
+    uri = _tracking_uri(tracking_uri, store)
+    if uri.startswith("http"):
+        click.echo(f"the tracking server already serves the UI: {uri}")
+        return
+    click.echo(f"MLflow UI for {uri} at http://{host}:{port}", err=True)
+    cmd = [sys.executable, "-m", "mlflow", "ui", "--backend-store-uri", uri]
+    cmd += ["--host", host, "--port", str(port)]
+    sys.exit(subprocess.call(cmd))
+
+
+def _num(x) -> str:
+    if isinstance(x, float):
+        return "nan" if math.isnan(x) else f"{x:.4g}"
+    return str(x)
+
+
+def format_rows(rows: list[dict], fmt: str, metric: str | None = None) -> str:
+    """Rows as an aligned table, CSV or JSON."""
+    if fmt == "json":
+        return json.dumps(rows, indent=2, default=float)
+    if not rows:
+        return "" if fmt == "csv" else "(no sweep points)"
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    if fmt == "csv":
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(rows)
+        return buffer.getvalue().rstrip("\n")
+    stats = [k[: -len("_median")] for k in keys if k.endswith("_median")]
+    header = ["point", "trials"] + [f"{s} median [q25, q75]" for s in stats]
+    lines = []
+    for r in rows:
+        line = [
+            str(r["point"]),
+            f"{r['trials']}/{r['of']}" + (f" ({r['failed']} failed)" if r["failed"] else ""),
+        ]
+        for s in stats:
+            med, q25, q75 = (_num(r.get(f"{s}_{q}")) for q in ("median", "q25", "q75"))
+            line.append(f"{med} [{q25}, {q75}]")
+        lines.append(line)
+    widths = [max(len(h), *(len(x[i]) for x in lines)) for i, h in enumerate(header)]
+    fmt_line = lambda cells: "  ".join(c.ljust(w) for c, w in zip(cells, widths, strict=True))  # noqa: E731
+    out = [fmt_line(header), fmt_line(["-" * w for w in widths])]
+    out += [fmt_line(x) for x in lines]
+    return "\n".join(out)
+
+
+def main():
+    cli(prog_name="vip-sweep")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,98 @@
+"""One trial as a pure function: (point spec, trial seeds) -> learning curve as plain data.
+
+Seeds come from the config's base seed and the trial index only (``numpy.random.SeedSequence``),
+never from which worker runs the trial, so a sweep gives bitwise the same curves on 1 worker,
+2 workers or a cluster. Trial ``i`` gets the same seeds at every sweep point (common random
+numbers), so sweep points are compared on the same situations.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import socket
+import time
+
+import numpy as np
+
+import plants
+import vip
+
+
+def trial_seeds(base_seed: int, index: int) -> dict[str, int]:
+    """The learner's seed and the experiment's (situations) seed for trial ``index``."""
+    learner_seed, env_seed = np.random.SeedSequence(
+        entropy=base_seed, spawn_key=(index,)
+    ).generate_state(2)
+    return {"learner_seed": int(learner_seed), "env_seed": int(env_seed)}
+
+
+def make_plant(name: str, options: dict):
+    """A registered plant (``cannon``) or a user's own class given as ``module:Class``."""
+    if ":" in name:
+        module_name, class_name = name.split(":", 1)
+        return getattr(importlib.import_module(module_name), class_name)(**options)
+    return plants.make(name, **options)
+
+
+def build_plant(spec: dict, placement_group=None):
+    """The trial's plant: local, or a proxy over simulator actors when ``actors`` > 0."""
+    if spec.get("actors", 0) > 0:
+        from sweep.plant_pool import ActorPlant
+
+        return ActorPlant(
+            spec["plant"],
+            spec["plant_options"],
+            n_actors=spec["actors"],
+            placement_group=placement_group,
+        )
+    return make_plant(spec["plant"], spec["plant_options"])
+
+
+def run_trial(spec: dict, seeds: dict, placement_group=None, progress=None) -> dict:
+    """Build plant and learner, run the experiment, return the curve and where it ran.
+
+    ``progress(done, total, last_eval_cost)`` is called after every evaluation.
+    """
+    started = time.time()
+    plant = build_plant(spec, placement_group)
+    try:
+        learner = vip.make_learner(
+            spec["learner"],
+            context_dim=plant.context_dim,
+            param_dim=plant.param_dim,
+            seed=seeds["learner_seed"],
+            **spec["hyper"],
+        )
+        curve = vip.run_experiment(
+            learner,
+            plant,
+            n_episodes=spec["episodes"],
+            batch_size=spec["batch_size"],
+            eval_every=spec["eval_every"],
+            n_eval=spec["n_eval"],
+            seed=seeds["env_seed"],
+            progress=progress,
+        )
+    finally:
+        close = getattr(plant, "close", None)
+        if close is not None:
+            close()
+    return {
+        "curve": curve.to_dict(),
+        "host": socket.gethostname(),
+        "pid": os.getpid(),
+        "node_id": _node_id(),
+        "wall_seconds": time.time() - started,
+    }
+
+
+def _node_id() -> str:
+    try:
+        import ray
+
+        if ray.is_initialized():
+            return ray.get_runtime_context().get_node_id()
+    except Exception:  # noqa: BLE001 - only informational
+        pass
+    return "local"

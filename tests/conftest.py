@@ -1,0 +1,284 @@
+"""Fixtures for the sweep tests: a real Ray head (2 CPUs) shared by the session, and helpers
+to start and stop Ray nodes and an ``mlflow server`` on free ports of 127.0.0.1.
+
+Every process these fixtures start is stopped by its own id (never ``ray stop``, which
+would stop every Ray on the machine).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+VENV_BIN = Path(sys.executable).parent
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def sweep_env(**extra) -> dict:
+    """Environment for ``vip-sweep`` / ``ray`` subprocesses: repo importable, quiet Ray."""
+    env = dict(os.environ)
+    env.pop("RAY_ADDRESS", None)
+    env.pop("MLFLOW_TRACKING_URI", None)
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    env["RAY_USAGE_STATS_ENABLED"] = "0"
+    env["MPLBACKEND"] = "Agg"
+    env.update(extra)
+    return env
+
+
+def pids_matching(text: str) -> list[int]:
+    """Processes whose command line contains ``text`` (e.g. our Ray temp dir)."""
+    out = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit() or int(entry.name) == os.getpid():
+            continue
+        try:
+            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if text in cmdline:
+            out.append(int(entry.name))
+    return out
+
+
+def children_of(pids: set[int]) -> list[int]:
+    """Direct children of ``pids`` (Ray workers are children of their raylet)."""
+    out = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(")", 1)[1].split()[1])
+        if ppid in pids:
+            out.append(int(entry.name))
+    return out
+
+
+def trial_workers(temp_dir: str) -> list[int]:
+    """Ray workers of *our* cluster (children of a raylet under ``temp_dir``) that are
+    running a trial right now (Ray titles them ``ray::run_trial_task``)."""
+    raylets = {p for p in pids_matching(temp_dir) if _cmdline(p).find("raylet") >= 0}
+    return [p for p in children_of(raylets) if _cmdline(p).startswith("ray::run_trial_task")]
+
+
+def _cmdline(pid: int) -> str:
+    try:
+        return (
+            Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+        )
+    except OSError:
+        return ""
+
+
+class RayNode:
+    """One ``ray start --block`` process; ``stop()`` ends it and what it started."""
+
+    def __init__(self, args: list[str], temp_dir: str, log: Path):
+        self.temp_dir = temp_dir
+        self.log = open(log, "w")  # noqa: SIM115 - closed in stop()
+        self.proc = subprocess.Popen(
+            [str(VENV_BIN / "ray"), "start", "--block", "--disable-usage-stats", *args],
+            stdout=self.log,
+            stderr=subprocess.STDOUT,
+            env=sweep_env(),
+            cwd=ROOT,
+            start_new_session=True,
+        )
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait()
+        self.log.close()
+
+
+class RayCluster:
+    """A Ray head (and optionally more nodes) on this machine, isolated in its own temp dir."""
+
+    def __init__(self, head_cpus: int, head_resources: str | None = None):
+        self.temp_dir = tempfile.mkdtemp(prefix="vipray-", dir="/tmp")
+        self.port = free_port()
+        self.address = f"127.0.0.1:{self.port}"
+        self.nodes: list[RayNode] = []
+        args = [
+            "--head",
+            f"--port={self.port}",
+            "--node-ip-address=127.0.0.1",
+            f"--num-cpus={head_cpus}",
+            f"--temp-dir={self.temp_dir}",
+            "--include-dashboard=false",
+            f"--dashboard-agent-listen-port={free_port()}",
+            f"--dashboard-agent-grpc-port={free_port()}",
+            f"--runtime-env-agent-port={free_port()}",
+            f"--metrics-export-port={free_port()}",
+        ]
+        if head_resources:
+            args.append(f"--resources={head_resources}")
+        self._start(args, "head")
+        self.wait_for_nodes(1)
+
+    def _start(self, args, name):
+        self.nodes.append(RayNode(args, self.temp_dir, Path(self.temp_dir) / f"{name}.log"))
+
+    def add_node(self, cpus: int, resources: str | None = None) -> None:
+        args = [
+            f"--address={self.address}",
+            "--node-ip-address=127.0.0.1",
+            f"--num-cpus={cpus}",
+            f"--dashboard-agent-listen-port={free_port()}",
+            f"--dashboard-agent-grpc-port={free_port()}",
+            f"--runtime-env-agent-port={free_port()}",
+            f"--metrics-export-port={free_port()}",
+        ]
+        if resources:
+            args.append(f"--resources={resources}")
+        self._start(args, f"node{len(self.nodes)}")
+        self.wait_for_nodes(len(self.nodes))
+
+    def wait_for_nodes(self, n: int, timeout: float = 90) -> None:
+        """Poll ``ray status`` until ``n`` nodes are alive."""
+        deadline = time.time() + timeout
+        script = (
+            "import ray, sys; ray.init(address=sys.argv[1], logging_level='ERROR');"
+            "print(sum(x['Alive'] for x in ray.nodes()))"
+        )
+        last = ""
+        while time.time() < deadline:
+            for node in self.nodes:
+                if node.proc.poll() is not None:
+                    raise RuntimeError(
+                        f"ray start exited: {Path(node.log.name).read_text()[-3000:]}"
+                    )
+            try:
+                out = subprocess.run(
+                    [sys.executable, "-c", script, self.address],
+                    capture_output=True,
+                    text=True,
+                    env=sweep_env(),
+                    timeout=30,
+                )
+            except subprocess.TimeoutExpired:
+                continue
+            last = out.stdout.strip().splitlines()[-1:] or [out.stderr[-500:]]
+            if out.returncode == 0 and last and last[0].isdigit() and int(last[0]) >= n:
+                return
+            time.sleep(1)
+        raise RuntimeError(f"Ray cluster did not reach {n} nodes: {last}")
+
+    def stop(self) -> None:
+        for node in reversed(self.nodes):
+            node.stop()
+        time.sleep(0.5)
+        for pid in pids_matching(self.temp_dir):  # anything left behind, by id
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+
+@pytest.fixture(scope="session")
+def ray_cluster():
+    """One real Ray head with 2 CPUs for the whole session (start-up is slow)."""
+    cluster = RayCluster(head_cpus=2)
+    yield cluster
+    import ray
+
+    if ray.is_initialized():
+        ray.shutdown()
+    cluster.stop()
+
+
+@pytest.fixture()
+def ray_client(ray_cluster):
+    """This process connected to the session's cluster, for in-process ``run_sweep``."""
+    import ray
+
+    if not ray.is_initialized():
+        ray.init(address=ray_cluster.address, logging_level="ERROR", log_to_driver=False)
+    return ray_cluster
+
+
+def run_cli(args, cwd, timeout=300, **env) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [str(VENV_BIN / "vip-sweep"), *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        env=sweep_env(**env),
+        timeout=timeout,
+    )
+
+
+class MlflowServer:
+    """``mlflow server`` on a free port of 127.0.0.1, with its own SQLite and artifacts."""
+
+    def __init__(self, root: Path):
+        self.port = free_port()
+        self.uri = f"http://127.0.0.1:{self.port}"
+        self.log = open(root / "mlflow-server.log", "w")  # noqa: SIM115
+        self.proc = subprocess.Popen(
+            [
+                str(VENV_BIN / "mlflow"),
+                "server",
+                "--backend-store-uri",
+                f"sqlite:///{root / 'server.db'}",
+                "--artifacts-destination",
+                str(root / "server-artifacts"),
+                "--host",
+                "127.0.0.1",
+                "--port",
+                str(self.port),
+                "--workers",
+                "1",
+            ],
+            stdout=self.log,
+            stderr=subprocess.STDOUT,
+            env=sweep_env(),
+            start_new_session=True,
+        )
+        import urllib.request
+
+        deadline = time.time() + 90
+        while time.time() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(Path(self.log.name).read_text()[-3000:])
+            try:
+                with urllib.request.urlopen(self.uri + "/health", timeout=2) as r:
+                    if r.status == 200:
+                        return
+            except OSError:
+                time.sleep(0.5)
+        raise RuntimeError(
+            "mlflow server did not come up: " + Path(self.log.name).read_text()[-3000:]
+        )
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait()
+        self.log.close()

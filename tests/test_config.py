@@ -1,0 +1,166 @@
+"""Config schema and validation: every bad config stops before any work, naming file, key, value."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from sweep import config as cfg
+from sweep.trial import trial_seeds
+from tests.conftest import ROOT, run_cli
+
+BASE = {
+    "name": "t",
+    "trials": 2,
+    "plant": {"name": "cannon"},
+    "learner": {"name": "vip-i", "hyper": {"n_act": 5, "P_z": 10}},
+    "budget": {"episodes": 20},
+    "evaluation": {"every": 10, "n_eval": 3},
+}
+
+
+def write(tmp_path: Path, data: dict | str) -> Path:
+    path = tmp_path / "c.yaml"
+    path.write_text(data if isinstance(data, str) else yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def with_(**changes) -> dict:
+    data = yaml.safe_load(yaml.safe_dump(BASE, sort_keys=False))
+    for dotted, value in changes.items():
+        node = data
+        *parents, last = dotted.split("__")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[last] = value
+    return data
+
+
+def test_sweep_grid_and_projection_mapping(tmp_path):
+    data = with_(sweep={"projection": ["I", "M"], "n_act": [5, 10], "N": [100, 1000]})
+    config = cfg.load(write(tmp_path, data))
+    assert len(config.points) == 8
+    assert {p.learner for p in config.points} == {"vip-i", "vip-m"}
+    first = config.points[0]
+    assert first.assignment == {"projection": "I", "n_act": 5, "N": 100}
+    assert first.hyper == {"n_act": 5.0, "P_z": 10.0, "N": 100}
+    assert len({config.point_key(p) for p in config.points}) == 8
+    assert config.trials == 2 and config.seed == 0
+
+
+def test_variants_cross_the_sweep_and_keep_their_own_hyperparameters(tmp_path):
+    data = with_(
+        variants={
+            "VIP-I": {"learner": "vip-i", "hyper": {"n_act": 5}},
+            "CRKR": {"learner": "crkr", "hyper": {"lam": 0.5}, "sweep": {"N": [50]}},
+        },
+        learner=None,
+    )
+    data.pop("learner")
+    config = cfg.load(write(tmp_path, data))
+    labels = [p.label for p in config.points]
+    assert labels == ["VIP-I", "CRKR N=50"]
+    assert config.points[1].hyper == {"lam": 0.5, "N": 50}
+
+
+def test_1e5_is_a_float_and_overrides_apply(tmp_path):
+    path = write(tmp_path, with_(sweep={"P_z": [10, 300, "PLACEHOLDER"]}))
+    path.write_text(path.read_text().replace("PLACEHOLDER", "1e5"))
+    config = cfg.load(path, ["trials=3", "budget.episodes=40", "sweep.n_act=[5, 7]"])
+    assert sorted({p.hyper["P_z"] for p in config.points}) == [10.0, 300.0, 100000.0]
+    assert config.trials == 3 and config.points[0].episodes == 40
+    assert len(config.points) == 6
+
+
+def test_point_key_ignores_trials_but_not_the_seed(tmp_path):
+    a = cfg.load(write(tmp_path, with_()))
+    b = cfg.load(write(tmp_path, with_(trials=7)))
+    c = cfg.load(write(tmp_path, with_(seed=1)))
+    assert a.point_key(a.points[0]) == b.point_key(b.points[0]) != c.point_key(c.points[0])
+
+
+BAD = [
+    ({"trialz": 3}, "trialz", "unknown key"),
+    ({"trials": "many"}, "trials", "integer"),
+    ({"trials": 0}, "trials", "integer >= 1"),
+    ({"plant__name": "moon"}, "plant.name", "unknown plant"),
+    ({"plant__colour": "red"}, "plant.colour", "unknown key"),
+    ({"learner__name": "sgd"}, "learner", "unknown learner"),
+    ({"learner__hyper__n_act": 0}, "learner.hyper.n_act", "n_act must be > 0"),
+    ({"learner__hyper__n_act": -3}, "learner.hyper.n_act", "n_act must be > 0"),
+    ({"learner__hyper__N": 3}, "learner.hyper.N", "must be >= n_act"),
+    ({"learner__hyper__foo": 1}, "learner.hyper.foo", "no hyperparameter 'foo'"),
+    ({"learner__hyper__learn_sigma": "yes"}, "learner.hyper.learn_sigma", "true or false"),
+    ({"learner__hyper__P_z": "big"}, "learner.hyper.P_z", "must be a number"),
+    ({"learner__hyper__N": 10.5}, "learner.hyper.N", "must be an integer"),
+    ({"sweep": {"n_act": [5, 0]}}, "sweep.n_act", "n_act must be > 0"),
+    ({"sweep": {"N": [1]}}, "sweep.N", "must be >= n_act"),
+    ({"sweep": {"n_act": 5}}, "sweep.n_act", "non-empty list"),
+    ({"sweep": {"projection": ["I", "X"]}}, "sweep.projection", "I or M"),
+    (
+        {"learner__name": "crkr", "learner__hyper": {}, "sweep": {"projection": ["I"]}},
+        "sweep.projection",
+        "has no projection",
+    ),  # fmt: skip
+    ({"budget__episodes": 0}, "budget.episodes", "integer >= 1"),
+    ({"evaluation__every": 0}, "evaluation.every", "integer >= 1"),
+    ({"plant__options": {"max_wind": -1.0}}, "plant.options", "positive"),
+]
+
+
+@pytest.mark.parametrize(("changes", "key", "reason"), BAD, ids=[b[1] for b in BAD])
+def test_bad_configs_name_file_key_and_value(tmp_path, changes, key, reason):
+    path = write(tmp_path, with_(**changes))
+    with pytest.raises(cfg.ConfigError) as info:
+        cfg.load(path)
+    err = info.value
+    assert err.path == str(path)
+    assert err.key == key, str(err)
+    assert reason in err.reason, str(err)
+    assert str(path) in str(err) and f"'{key}'" in str(err)
+
+
+def test_not_yaml_and_missing_file(tmp_path):
+    with pytest.raises(cfg.ConfigError, match="not valid YAML"):
+        cfg.load(write(tmp_path, "a: [1, 2"))
+    with pytest.raises(cfg.ConfigError, match="no such file"):
+        cfg.load(tmp_path / "nope.yaml")
+
+
+def test_cli_exits_2_before_any_work(tmp_path):
+    path = write(tmp_path, with_(learner__hyper__n_act=0))
+    out = run_cli(["run", str(path)], cwd=tmp_path, timeout=120)
+    assert out.returncode == 2, out.stderr
+    assert str(path) in out.stderr and "learner.hyper.n_act" in out.stderr and "0" in out.stderr
+    assert not (tmp_path / "mlflow.db").exists()  # nothing was started or written
+    out = run_cli(
+        ["run", str(path), "--set", "learner.hyper.n_act=5", "--set", "bogus=1"], tmp_path
+    )
+    assert out.returncode == 2 and "'bogus'" in out.stderr
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "configs").glob("*.yaml")), ids=lambda p: p.name)
+def test_shipped_configs_validate(path):
+    config = cfg.load(path)  # builds every plant and learner once
+    assert config.points
+    if path.stem.endswith("_smoke"):
+        full = ROOT / "configs" / (path.stem[: -len("_smoke")] + ".yaml")
+        assert full.exists(), f"{path.name} is the smoke variant of nothing"
+        assert config.trials <= 3
+
+
+def test_every_experiment_of_the_paper_has_a_config_and_a_smoke_variant():
+    names = {p.stem for p in (ROOT / "configs").glob("*.yaml")}
+    for stem in ["cannon_fig3", "two_link_fig4a", "two_link_fig4b", "two_link_fig5a",
+                 "four_link_fig5b", "sweep_cannon"]:  # fmt: skip
+        assert stem in names and f"{stem}_smoke" in names
+
+
+def test_trial_seeds_depend_only_on_base_seed_and_index():
+    seeds = [trial_seeds(0, i) for i in range(20)]
+    assert seeds == [trial_seeds(0, i) for i in range(20)]
+    flat = [s["learner_seed"] for s in seeds] + [s["env_seed"] for s in seeds]
+    assert len(set(flat)) == 40
+    assert trial_seeds(1, 0) != trial_seeds(0, 0)

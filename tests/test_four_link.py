@@ -1,0 +1,52 @@
+"""The 4-link robot of Section 5.1: interface, the 16 push vectors, not-trivial task."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import plants
+
+
+@pytest.fixture(scope="module")
+def four():
+    return plants.make("four_link")
+
+
+def test_interface(four):
+    assert (four.context_dim, four.param_dim) == (4, 39)
+    assert four.spec.joints == ("ankle", "knee", "hip", "shoulder")
+    np.testing.assert_allclose(four.context_low, -2.5)
+    np.testing.assert_allclose(four.context_high, 27.5)
+
+
+def test_sixteen_fixed_forces_of_norm_25_plus_noise(four):
+    assert four.forces.shape == (16, 4)
+    np.testing.assert_allclose(np.linalg.norm(four.forces, axis=1), 25.0)
+    assert np.all(four.forces >= 0)
+    c = four.sample_contexts(2000, np.random.default_rng(1))
+    nearest = np.abs(c[:, None, :] - four.forces[None]).max(axis=2).min(axis=1)
+    assert nearest.max() <= 2.5 + 1e-12
+    assert len({tuple(np.round(f, 6)) for f in four.forces}) == 16
+    # Same seed, same forces; another seed, other forces.
+    np.testing.assert_array_equal(plants.make("four_link").forces, four.forces)
+    assert not np.allclose(plants.make("four_link", force_seed=1).forces, four.forces)
+    free = plants.make("four_link", n_forces=None, force_noise=0.0)
+    c = free.sample_contexts(100, np.random.default_rng(2))
+    np.testing.assert_allclose(np.linalg.norm(c, axis=1), 25.0)
+
+
+def test_upright_without_push_costs_nothing(four):
+    r = four.evaluate(np.zeros((1, 4)), np.full((1, 39), 0.5))
+    assert r.success[0] == 1.0 and r.cost[0] == pytest.approx(0.0, abs=1e-6)
+
+
+def test_lqr_recovers_small_pushes_and_fails_most_large_ones(four):
+    """Saturated LQR: every one of the 16 directions is recovered at |F| = 5 and 15 N s; at
+    the paper's |F| = 25 N s most of them (measured: 15 of 16) are not."""
+    K = four.lqr_gain()
+    directions = four.forces / 25.0
+    for scale in (5.0, 15.0):
+        assert all(four.lqr_rollout([scale * d], K).fall_time == 5.0 for d in directions)
+    failed = sum(four.lqr_rollout([25.0 * d], K).fall_time < 5.0 for d in directions)
+    assert failed >= 12

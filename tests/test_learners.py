@@ -1,0 +1,122 @@
+"""The ask/tell interface is the same for every learner."""
+
+import numpy as np
+import pytest
+
+import plants
+import vip
+
+ALL = ["vip-i", "vip-m", "crkr", "rwr", "cmaes", "fd-pg"]
+FAST = {"vip-i": {"L": 3}, "vip-m": {"L": 3}}
+
+
+def make(name, seed=0, **kw):
+    return vip.make_learner(name, context_dim=2, param_dim=2, seed=seed, **FAST.get(name, {}), **kw)
+
+
+def test_registry_lists_every_learner():
+    assert vip.learner_names() == sorted(ALL)
+    with pytest.raises(ValueError, match="unknown learner 'ppo'"):
+        vip.make_learner("ppo", context_dim=1, param_dim=1)
+
+
+def run(learner, n_batches=6, batch=10, seed=0):
+    plant = plants.make("cannon")
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n_batches):
+        contexts = plant.sample_contexts(batch, rng)
+        params = learner.ask(contexts)
+        out.append(params)
+        learner.tell(contexts, params, plant.evaluate(contexts, params).cost)
+    return np.concatenate(out)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_ask_tell_policy_shapes_and_box(name):
+    learner = make(name)
+    params = run(learner)
+    assert params.shape == (60, 2)
+    assert np.all((params >= 0) & (params <= 1))
+    mean, cov = learner.policy([5.0, 0.5])
+    assert mean.shape == (2,) and cov.shape == (2, 2)
+    assert np.all(np.isfinite(mean)) and np.all(np.isfinite(cov))
+    np.testing.assert_allclose(cov, cov.T, atol=1e-12)
+    assert np.all(np.linalg.eigvalsh(cov) > -1e-12)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_a_seed_fixes_the_run(name):
+    a, b, c = run(make(name, seed=3)), run(make(name, seed=3)), run(make(name, seed=4))
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_bad_tell_input_names_the_problem(name):
+    learner = make(name)
+    contexts = np.array([[1.0, 0.2], [2.0, 0.3]])
+    params = learner.ask(contexts)
+    with pytest.raises(ValueError, match="NaN"):
+        learner.tell(contexts, params, [1.0, np.nan])
+    with pytest.raises(ValueError, match="shape"):
+        learner.tell(contexts, params, [1.0])
+    with pytest.raises(ValueError, match="contexts must have shape"):
+        learner.ask(np.ones((2, 3)))
+    # nothing was lost: the same batch can still be told
+    learner.tell(contexts, params, [1.0, 2.0])
+
+
+@pytest.mark.parametrize(
+    "name, kwargs, message",
+    [
+        ("vip-i", {"n_act": 0}, "n_act"),
+        ("vip-i", {"N": 3, "n_act": 5}, "N \\(history window\\) must be >= n_act"),
+        ("vip-i", {"P_z": -1}, "P_z"),
+        ("vip-i", {"optimizer": "adam"}, "optimizer"),
+        ("vip-i", {"learn_sigma": "yes"}, "learn_sigma"),
+        ("vip-m", {"L": 0}, "L must be an integer"),
+        ("crkr", {"bandwidth": [1.0, 2.0, 3.0]}, "bandwidth"),
+        ("rwr", {"bandwidth": -1}, "bandwidth"),
+        ("cmaes", {"sigma0": 0}, "sigma0"),
+        ("fd-pg", {"n_centres": 0}, "n_centres"),
+    ],
+)
+def test_hyperparameters_are_checked_up_front(name, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        vip.make_learner(name, context_dim=2, param_dim=2, **kwargs)
+
+
+def test_the_projection_is_fixed_by_the_name():
+    with pytest.raises(ValueError, match="fixes"):
+        vip.make_learner("vip-i", context_dim=1, param_dim=1, projection="M")
+
+
+def test_cmaes_must_be_told_what_it_asked():
+    learner = make("cmaes")
+    contexts = np.zeros((3, 2))
+    params = learner.ask(contexts)
+    with pytest.raises(ValueError, match="told the params it asked for"):
+        learner.tell(contexts, params[::-1] * 0.5, [1.0, 2.0, 3.0])
+
+
+def test_cmaes_works_with_any_batch_size():
+    learner = make("cmaes")
+    for batch in [1, 7, 30, 2]:
+        contexts = np.zeros((batch, 2))
+        params = learner.ask(contexts)
+        learner.tell(contexts, params, np.sum((params - 0.3) ** 2, axis=1))
+    assert learner.es.countiter >= 2
+
+
+def test_failed_episodes_with_infinite_cost_keep_every_policy_finite():
+    for name in ALL:
+        learner = make(name)
+        contexts = np.random.default_rng(0).uniform(0, 1, size=(20, 2))
+        params = learner.ask(contexts)
+        costs = np.where(np.arange(20) % 3 == 0, np.inf, np.arange(20.0))
+        learner.tell(contexts, params, costs)
+        params = learner.ask(contexts)
+        mean, cov = learner.policy(contexts[0])
+        assert np.all(np.isfinite(params)) and np.all(np.isfinite(mean)), name
+        assert np.all(np.isfinite(cov)), name

@@ -1,0 +1,135 @@
+"""Faults with real kills: a Ray worker SIGKILLed in the middle of a trial, and the driver
+interrupted (SIGINT) and killed (SIGKILL) in the middle of a sweep, then resumed."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+
+import yaml
+from mlflow.tracking import MlflowClient
+
+from sweep import config as cfg
+from sweep import tracking
+from sweep.trial import run_trial, trial_seeds
+from tests.conftest import VENV_BIN, sweep_env, trial_workers
+
+
+def slow_config(tmp_path, name, trials):
+    """VIP-I trials of a few seconds each: long enough to be killed in the middle."""
+    data = {
+        "name": name,
+        "seed": 11,
+        "trials": trials,
+        "plant": {"name": "cannon"},
+        "learner": {"name": "vip-i", "hyper": {"n_act": 5, "P_z": 10, "N": 300}},
+        "budget": {"episodes": 90},
+        "evaluation": {"every": 30, "n_eval": 5},
+        "metric": "distance",
+    }
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return cfg.load(path), path
+
+
+def start(path, tmp_path, address):
+    return subprocess.Popen(
+        [str(VENV_BIN / "vip-sweep"), "run", str(path), "--ray-address", address, "--no-progress"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=sweep_env(),
+    )
+
+
+def trial_runs(tmp_path, name):
+    client = MlflowClient(tracking.default_tracking_uri(tmp_path))
+    try:
+        exp = client.get_experiment_by_name(name)
+    except Exception:  # noqa: BLE001 - the store may not exist yet
+        return []
+    if exp is None:
+        return []
+    return tracking.search(client, [exp.experiment_id], "tags.`vip.role` = 'trial'")
+
+
+def wait_until(predicate, timeout, what):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.2)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def check_complete(tmp_path, config, check_indices):
+    runs = trial_runs(tmp_path, config.name)
+    keys = [r.data.tags["vip.trial_key"] for r in runs]
+    assert len(keys) == config.trials and len(set(keys)) == config.trials, keys
+    assert all(r.info.status == "FINISHED" for r in runs)
+    client = MlflowClient(tracking.default_tracking_uri(tmp_path))
+    point = config.points[0]
+    for run in runs:
+        index = int(run.data.tags["vip.trial"])
+        if index in check_indices:
+            stored = tracking.load_result(client, run)["curve"]
+            spec = {**point.spec(), "actors": 0}
+            reference = run_trial(spec, trial_seeds(config.seed, index))["curve"]
+            assert stored["cost"] == reference["cost"], f"trial {index} differs"
+
+
+def test_killed_worker_is_retried_and_the_sweep_finishes(ray_cluster, tmp_path):
+    config, path = slow_config(tmp_path, "worker-kill", trials=3)
+    proc = start(path, tmp_path, ray_cluster.address)
+    try:
+        pids = wait_until(lambda: trial_workers(ray_cluster.temp_dir), 120, "a running trial")
+        time.sleep(0.5)
+        victim = pids[0]
+        os.kill(victim, signal.SIGKILL)
+        out, err = proc.communicate(timeout=240)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err[-3000:]
+    assert not os.path.exists(f"/proc/{victim}")
+    check_complete(tmp_path, config, check_indices=range(config.trials))
+
+
+def test_interrupted_and_killed_driver_resumes_without_duplicates(ray_cluster, tmp_path):
+    config, path = slow_config(tmp_path, "driver-kill", trials=6)
+    finished = lambda: [r for r in trial_runs(tmp_path, config.name) if r.info.status == "FINISHED"]  # noqa: E731
+
+    # 1. Ctrl-C: the driver cancels its trials, says how to resume, exits 130
+    proc = start(path, tmp_path, ray_cluster.address)
+    wait_until(lambda: len(finished()) >= 1, 180, "a finished trial")
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err[-3000:]
+    assert "run the same command again to resume" in err
+    a = len(finished())
+    assert 1 <= a < config.trials
+
+    # 2. SIGKILL: nothing to clean up, no chance to write anything more
+    proc = start(path, tmp_path, ray_cluster.address)
+    wait_until(lambda: len(finished()) >= a + 1, 180, "one more finished trial")
+    proc.kill()
+    proc.communicate(timeout=60)
+    b = len(finished())
+    assert a < b < config.trials, (a, b)
+
+    # 3. the same command again runs only what did not finish
+    proc = start(path, tmp_path, ray_cluster.address)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err[-3000:]
+    assert f"{b} already finished in MLflow, running {config.trials - b}" in err
+    check_complete(tmp_path, config, check_indices={0, config.trials - 1})
+    client = MlflowClient(tracking.default_tracking_uri(tmp_path))
+    exp = client.get_experiment_by_name(config.name)
+    (parent,) = tracking.search(client, [exp.experiment_id], "tags.`vip.role` = 'point'")
+    assert parent.info.status == "FINISHED"
+    assert parent.data.metrics["trials_finished"] == config.trials
+    assert len(client.get_metric_history(parent.info.run_id, "cost_median")) == 4

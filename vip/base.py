@@ -1,0 +1,195 @@
+"""The ask/tell interface shared by every learner (as in pycma and BOLeRo).
+
+``ask(contexts) -> params`` proposes one parameter vector per situation, ``tell(contexts,
+params, costs)`` feeds back what happened, ``policy(context) -> (mean, cov)`` returns the
+current Gaussian policy ``pi(w | s0)`` for one situation. Parameters live in ``[0, 1]``
+(Section 4: "each dimension of the parameter vector has been scaled to [0; 1]");
+contexts are in the plant's natural units.
+
+Hyperparameters are constructor arguments, checked in ``__init__`` and nothing else
+(scikit-learn's convention); state that depends on data is built lazily.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def check_positive_int(name: str, value, minimum: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def check_positive(name: str, value, allow_zero: bool = False, allow_inf: bool = False) -> float:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    ok = (value >= 0 if allow_zero else value > 0) and (allow_inf or np.isfinite(value))
+    if np.isnan(value) or not ok:
+        kind = "non-negative" if allow_zero else "positive"
+        raise ValueError(f"{name} must be a {kind} number, got {value!r}")
+    return value
+
+
+def check_positive_vector(name: str, value, size: int, allow_inf: bool = False) -> np.ndarray:
+    """A positive scalar (broadcast to ``size``) or ``size`` positive numbers."""
+    try:
+        arr = np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number or {size} numbers, got {value!r}") from None
+    if arr.size == 1:
+        arr = np.full(size, arr[0])
+    ok = arr.shape == (size,) and np.all(arr > 0) and (allow_inf or np.all(np.isfinite(arr)))
+    if not ok or np.isnan(arr).any():
+        raise ValueError(f"{name} must be a positive number or {size} positive numbers, got {value!r}")
+    return arr
+
+
+def check_bool(name: str, value) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def check_choice(name: str, value, choices) -> str:
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {sorted(choices)}, got {value!r}")
+    return value
+
+
+class Learner:
+    """Base class: input checking and seeding shared by all learners."""
+
+    name = "learner"
+
+    def __init__(self, context_dim: int, param_dim: int, seed: int | None = None):
+        self.context_dim = check_positive_int("context_dim", context_dim, minimum=0)
+        self.param_dim = check_positive_int("param_dim", param_dim)
+        if seed is not None:
+            check_positive_int("seed", seed, minimum=0)
+        self.seed = seed
+        self._rng = None
+
+    @property
+    def rng(self) -> np.random.Generator:
+        if self._rng is None:
+            self._rng = np.random.default_rng(self.seed)
+        return self._rng
+
+    # -- input checks ---------------------------------------------------------------
+    def _check_contexts(self, contexts) -> np.ndarray:
+        contexts = np.asarray(contexts, dtype=float)
+        if contexts.ndim == 1 and self.context_dim == 1:
+            contexts = contexts[:, None]
+        contexts = np.atleast_2d(contexts)
+        if contexts.ndim != 2 or contexts.shape[1] != self.context_dim:
+            raise ValueError(
+                f"contexts must have shape (n, {self.context_dim}), got {contexts.shape}"
+            )
+        if not np.all(np.isfinite(contexts)):
+            raise ValueError("contexts contain NaN or inf")
+        return contexts
+
+    def _check_context(self, context) -> np.ndarray:
+        context = np.asarray(context, dtype=float).reshape(-1)
+        if context.shape != (self.context_dim,):
+            raise ValueError(f"context must have {self.context_dim} entries, got {context.shape}")
+        if not np.all(np.isfinite(context)):
+            raise ValueError(f"context contains NaN or inf: {context}")
+        return context
+
+    def _check_tell(self, contexts, params, costs):
+        contexts = self._check_contexts(contexts)
+        params = np.atleast_2d(np.asarray(params, dtype=float))
+        costs = np.asarray(costs, dtype=float).reshape(-1)
+        n = contexts.shape[0]
+        if params.shape != (n, self.param_dim):
+            raise ValueError(f"params must have shape ({n}, {self.param_dim}), got {params.shape}")
+        if costs.shape != (n,):
+            raise ValueError(f"costs must have shape ({n},), got {costs.shape}")
+        if np.isnan(costs).any():
+            raise ValueError(
+                f"costs contain NaN at episodes {np.flatnonzero(np.isnan(costs)).tolist()}; "
+                "a plant must report a finite cost (or +inf for a failed episode)"
+            )
+        if np.isneginf(costs).any():
+            raise ValueError("costs contain -inf; costs must be finite or +inf")
+        if not np.all(np.isfinite(params)):
+            raise ValueError("params contain NaN or inf")
+        return contexts, params, costs
+
+    # -- the interface --------------------------------------------------------------
+    def ask(self, contexts) -> np.ndarray:
+        raise NotImplementedError
+
+    def tell(self, contexts, params, costs) -> None:
+        raise NotImplementedError
+
+    def policy(self, context) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def sample_policy(self, context, n: int = 1) -> np.ndarray:
+        """``n`` draws from ``policy(context)``, clipped to the parameter box ``[0, 1]``."""
+        mean, cov = self.policy(context)
+        draws = self.rng.multivariate_normal(mean, cov, size=n, method="cholesky")
+        return np.clip(draws, 0.0, 1.0)
+
+
+UNIFORM_VAR = 1.0 / 12.0  # variance of the uniform distribution on [0, 1]
+
+
+class HistoryLearner(Learner):
+    """A learner that computes its policy for each situation from the last ``N`` samples.
+
+    Subclasses implement ``_policy(s0, s, w, C) -> (mean, cov)`` on the window. With fewer
+    than ``min_samples`` samples the policy is the uniform distribution on the parameter
+    box (reported as mean 0.5 and covariance ``I / 12``, and sampled uniformly): there is
+    nothing to fit yet.
+    """
+
+    min_samples = 2
+
+    def __init__(self, context_dim: int, param_dim: int, seed: int | None = None, N: int = 1000):
+        super().__init__(context_dim, param_dim, seed)
+        self.N = check_positive_int("N", N)
+        self._history = None
+
+    @property
+    def history(self):
+        from vip.history import History
+
+        if self._history is None:
+            self._history = History(self.context_dim, self.param_dim, self.N)
+        return self._history
+
+    def _policy(self, s0, s, w, C) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def policy(self, context) -> tuple[np.ndarray, np.ndarray]:
+        s0 = self._check_context(context)
+        if len(self.history) < self.min_samples:
+            return np.full(self.param_dim, 0.5), np.eye(self.param_dim) * UNIFORM_VAR
+        return self._policy(s0, *self.history.arrays())
+
+    def ask(self, contexts) -> np.ndarray:
+        from vip.gaussian import sample_gaussian
+
+        contexts = self._check_contexts(contexts)
+        if len(self.history) < self.min_samples:
+            return self.rng.uniform(size=(contexts.shape[0], self.param_dim))
+        params = np.empty((contexts.shape[0], self.param_dim))
+        cache: dict[bytes, tuple] = {}  # a batch often repeats one situation (Fig. 4a)
+        for i, s0 in enumerate(contexts):
+            key = s0.tobytes()
+            if key not in cache:
+                cache[key] = self.policy(s0)
+            params[i] = sample_gaussian(self.rng, *cache[key], 1)[0]
+        return np.clip(params, 0.0, 1.0)
+
+    def tell(self, contexts, params, costs) -> None:
+        contexts, params, costs = self._check_tell(contexts, params, costs)
+        if np.any((params < 0) | (params > 1)):
+            raise ValueError("params must lie in [0, 1] (the scaled parameter box)")
+        self.history.add(contexts, params, costs)

@@ -1,0 +1,102 @@
+"""CMA-ES (Hansen) through the ``cma`` package, behind the ask/tell interface.
+
+A single-situation optimiser: it ignores the context, as the paper points out for
+Figure 4 ("CMA-ES is inherently unaware of the state s0"). Solutions are asked for one
+per situation. A generation is drawn with at least ``popsize`` members (more if one
+``ask`` wants more) and told to ``cma`` once at least ``popsize`` of its members have
+their costs and none handed out is still missing (unused draws are dropped), so any
+batch size works and ``cma`` sees one ``tell`` per ``ask``-ed distribution. The box
+``[0, 1]`` is ``cma``'s own bound handling.
+
+``policy(context)`` is the search distribution ``N(mean, sigma^2 C)``; with
+``report="best"`` its mean is the best solution seen so far instead, as the paper plots
+CMA-ES ("we use the maximum value seen so far").
+"""
+
+from __future__ import annotations
+
+import cma
+import numpy as np
+
+from vip.base import Learner, check_choice, check_positive, check_positive_int
+
+
+class CMAES(Learner):
+    """CMA-ES; hyperparameters ``sigma0`` (initial step size), ``popsize``, ``report``."""
+
+    name = "cmaes"
+
+    def __init__(
+        self,
+        context_dim: int,
+        param_dim: int,
+        seed: int | None = None,
+        sigma0: float = 0.3,
+        popsize: int | None = None,
+        report: str = "mean",
+    ):
+        super().__init__(context_dim, param_dim, seed)
+        self.sigma0 = check_positive("sigma0", sigma0)
+        if popsize is not None:
+            popsize = check_positive_int("popsize", popsize, minimum=2)
+        self.popsize = popsize
+        self.report = check_choice("report", report, {"mean", "best"})
+        self._es = None
+        self._queue: list[np.ndarray] = []  # drawn from the current distribution, not handed out
+        self._out: list[np.ndarray] = []  # handed out, waiting for their cost
+        self._told_x: list[np.ndarray] = []  # costs known, waiting for the generation to close
+        self._told_f: list[float] = []
+        self._best = (np.inf, None)
+
+    @property
+    def es(self) -> cma.CMAEvolutionStrategy:
+        if self._es is None:
+            options = {
+                "bounds": [0.0, 1.0],
+                # cma treats seed 0 as "seed from the clock"; keep runs reproducible
+                "seed": (0 if self.seed is None else self.seed) + 1,
+                "verbose": -9,
+            }
+            if self.popsize is not None:
+                options["popsize"] = self.popsize
+            self._es = cma.CMAEvolutionStrategy(np.full(self.param_dim, 0.5), self.sigma0, options)
+        return self._es
+
+    def ask(self, contexts) -> np.ndarray:
+        contexts = self._check_contexts(contexts)
+        n = contexts.shape[0]
+        if len(self._queue) < n:
+            opening = not (self._queue or self._out or self._told_x)
+            need = max(n - len(self._queue), self.es.popsize if opening else 0)
+            self._queue.extend(np.asarray(x, dtype=float) for x in self.es.ask(need))
+        X, self._queue = self._queue[:n], self._queue[n:]
+        self._out.extend(X)
+        return np.clip(np.array(X), 0.0, 1.0)
+
+    def tell(self, contexts, params, costs) -> None:
+        contexts, params, costs = self._check_tell(contexts, params, costs)
+        n = params.shape[0]
+        if n > len(self._out):
+            raise ValueError(f"tell got {n} solutions but only {len(self._out)} were asked")
+        asked, self._out = self._out[:n], self._out[n:]
+        if not np.allclose(np.clip(np.array(asked), 0, 1), params, atol=1e-12):
+            raise ValueError("CMA-ES must be told the params it asked for, in the same order")
+        finite_max = np.max(costs[np.isfinite(costs)], initial=0.0)
+        for x, f in zip(asked, costs, strict=True):
+            # cma needs finite values; a failed episode ranks below every finite one
+            f = float(f) if np.isfinite(f) else 10.0 * abs(finite_max) + 1e6
+            self._told_x.append(x)
+            self._told_f.append(f)
+            if f < self._best[0]:
+                self._best = (f, np.clip(x, 0, 1))
+        if len(self._told_x) >= self.es.popsize and not self._out:
+            self.es.tell(self._told_x, self._told_f)
+            self._told_x, self._told_f, self._queue = [], [], []
+
+    def policy(self, context) -> tuple[np.ndarray, np.ndarray]:
+        self._check_context(context)
+        es = self.es
+        cov = es.sigma**2 * es.C
+        if self.report == "best" and self._best[1] is not None:
+            return self._best[1].copy(), cov
+        return np.clip(np.asarray(es.mean, dtype=float), 0.0, 1.0), cov

@@ -1,0 +1,118 @@
+"""The experiment loop of Section 5: learn, and evaluate the policy's mean every 50 episodes.
+
+``run_experiment`` works with any learner (ask/tell/policy) and any plant (see
+``plants.base``); it holds no I/O, so ``sweep/`` can run it under Ray and log its result.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class LearningCurve:
+    """What one trial produced.
+
+    ``episodes[k]`` episodes had been learned from when the policy's mean was evaluated at
+    the fixed evaluation situations; ``cost[k]`` is the mean cost there and ``metrics[name][k]``
+    the mean of each plant metric (e.g. ``distance``, ``success``).
+    """
+
+    episodes: np.ndarray
+    cost: np.ndarray
+    metrics: dict[str, np.ndarray] = field(default_factory=dict)
+    train_cost: np.ndarray = field(default_factory=lambda: np.empty(0))
+    seconds: float = 0.0
+
+    @property
+    def final_cost(self) -> float:
+        return float(self.cost[-1])
+
+    def final(self, metric: str) -> float:
+        return float(self.metrics[metric][-1])
+
+    def to_dict(self) -> dict:
+        return {
+            "episodes": self.episodes.tolist(),
+            "cost": self.cost.tolist(),
+            "metrics": {k: v.tolist() for k, v in self.metrics.items()},
+            "train_cost": self.train_cost.tolist(),
+            "seconds": self.seconds,
+        }
+
+
+def evaluate_policy_mean(learner, plant, contexts: np.ndarray):
+    """Evaluate the mean of ``pi(w | s0)`` (clipped to [0, 1]) at each of ``contexts``."""
+    means = np.array([np.clip(learner.policy(s)[0], 0.0, 1.0) for s in contexts])
+    return plant.evaluate(contexts, means)
+
+
+def run_experiment(
+    learner,
+    plant,
+    n_episodes: int,
+    batch_size: int = 1,
+    eval_every: int = 50,
+    n_eval: int = 20,
+    seed: int = 0,
+    eval_contexts: np.ndarray | None = None,
+    progress: Callable[[int, int, float], None] | None = None,
+) -> LearningCurve:
+    """Run ``n_episodes`` episodes in batches of ``batch_size`` situations.
+
+    Training situations come from ``plant.sample_contexts`` with a generator seeded by
+    ``seed``; the ``n_eval`` evaluation situations are drawn once from an independent
+    stream of the same seed (Section 5: "20 randomly chosen states, fixed for every
+    evaluation"). The policy's mean is evaluated before learning and whenever the episode
+    count reaches a multiple of ``eval_every`` (and at the end). ``progress(done, total,
+    last_eval_cost)`` is called after every evaluation.
+    """
+    if n_episodes < 1 or batch_size < 1 or eval_every < 1 or n_eval < 1:
+        raise ValueError(
+            "n_episodes, batch_size, eval_every and n_eval must be >= 1, got "
+            f"{n_episodes}, {batch_size}, {eval_every}, {n_eval}"
+        )
+    train_rng, eval_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
+    if eval_contexts is None:
+        eval_contexts = plant.sample_contexts(n_eval, eval_rng)
+    eval_contexts = np.atleast_2d(np.asarray(eval_contexts, dtype=float))
+
+    started = time.perf_counter()
+    episodes, costs, metrics, train_costs = [], [], {}, []
+
+    def evaluate(done: int) -> None:
+        result = evaluate_policy_mean(learner, plant, eval_contexts)
+        episodes.append(done)
+        costs.append(float(np.mean(result.cost)))
+        for name, values in result.metrics.items():
+            metrics.setdefault(name, []).append(float(np.mean(values)))
+        if progress is not None:
+            progress(done, n_episodes, costs[-1])
+
+    evaluate(0)
+    done = 0
+    next_eval = eval_every
+    while done < n_episodes:
+        n = min(batch_size, n_episodes - done)
+        contexts = plant.sample_contexts(n, train_rng)
+        params = learner.ask(contexts)
+        result = plant.evaluate(contexts, params)
+        learner.tell(contexts, params, result.cost)
+        train_costs.extend(np.asarray(result.cost, dtype=float).tolist())
+        done += n
+        if done >= next_eval or done == n_episodes:
+            evaluate(done)
+            while next_eval <= done:
+                next_eval += eval_every
+
+    return LearningCurve(
+        episodes=np.array(episodes),
+        cost=np.array(costs),
+        metrics={k: np.array(v) for k, v in metrics.items()},
+        train_cost=np.array(train_costs),
+        seconds=time.perf_counter() - started,
+    )

@@ -1,0 +1,295 @@
+"""Variational Inference for Policy Search: Algorithm 1 with the I- or the M-projection.
+
+For the current situation ``s0`` the policy is computed afresh from the last ``N``
+samples of the history (Sections 4.1-4.4):
+
+1. ``mu_0 = [s0; 0.5]``, ``v_i = N(x_i | mu_0, Sigma_0)`` (line 1-2).
+2. ``L`` times: the cost model gives ``V(s_i)`` and ``rho`` (line 4); ``p_R(i) = v_i
+   exp(-(C_i - V(s_i)) / rho)`` (line 6), tempered until ``sum p_R / max p_R >= n_act``
+   (lines 7-10); then the projection gives new ``v_i``, ``mu_l``, ``Sigma_l`` (line 12):
+
+   - ``I``: minimise ``KL(q || p_R)`` (Eq. 4) over ``v``, ``alpha``, ``k``, ``sigma^2``
+     and ``c`` (:mod:`vip.i_projection`), with ``-P_z`` for ``log p_R`` where ``p_R ~ 0``;
+   - ``M``: the weighted ML estimate of ``p_R``: ``v = p_R``, ``mu`` from ``m`` with the
+     mean prior, ``Sigma = S`` (``KL(p_R || q)`` is minimised in closed form).
+3. ``pi(w | s0)`` is ``N(mu_L, Sigma_L)`` conditioned on ``s0`` (line 17, Section 4.4).
+
+Decisions where the paper is silent (each is a constructor argument):
+
+- Contexts are standardised with the mean and standard deviation of the history window
+  (a dimension that does not vary keeps scale 1), so ``Sigma_0``, the mean prior ``S_0``
+  and the ``sigma^2`` prior mean the same for a push in Ns and a distance in m.
+  Parameters are already in ``[0, 1]`` (Section 4).
+- ``Sigma_0 = diag(init_state_var, ..., init_action_var, ...)`` = identity by default:
+  "almost flat" over the unit parameter box and over one standard deviation of the
+  situations. It also sets the starting (and, for ``learn_sigma=False``, the fixed)
+  ``sigma^2`` of ``C_0``.
+- ``S_0 = diag(prior_state_var, ..., prior_action_var, ...)`` = ``1e-6`` on the state and
+  ``1e6`` on the action: "sharply peaked for the state variables and almost flat in the
+  action space".
+- ``C_0``'s sum runs over the covariances ``Sigma_1 .. Sigma_{l-1}`` of the earlier
+  iterations of this policy computation (the equation of Section 4.2); ``Sigma_0`` enters
+  through ``k diag(sigma^2)``.
+- The meta-parameters start at ``alpha = 1``, ``k = 1``, ``c_j = c_init`` and are carried
+  over from one iteration ``l`` to the next (warm start), as are the ``v_i``.
+- With fewer than ``max(2, n_act)`` samples there is nothing to fit: the policy is the
+  uniform distribution on the box (returned as its mean 0.5 and covariance ``I / 12``,
+  and sampled uniformly).
+- The M-projection's ``Sigma = S + min_var I``: ``S`` is singular when fewer samples than
+  dimensions carry weight, and the policy must still be sampleable.
+- A sample with cost ``+inf`` (a failed episode) has ``p_R = 0``; NaN costs are refused.
+
+With ``projection="M"``, ``L=1``, ``use_rho=False``, ``use_baseline=False`` and
+``n_act=1`` this is exactly reward-weighted regression (Section 4.4; see ``vip.rwr`` and
+the test that checks it).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vip import i_projection as ip
+from vip.base import (
+    UNIFORM_VAR,
+    HistoryLearner,
+    check_bool,
+    check_choice,
+    check_positive,
+    check_positive_int,
+    check_positive_vector,
+)
+from vip.gaussian import LOG_2PI, condition, weighted_moments
+from vip.optimize import OPTIMIZERS
+from vip.reward import clamp_log_target, gaussian_cost_model, log_target, temper
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class PolicyResult:
+    """The policy for one situation and what the computation saw on the way."""
+
+    mean: np.ndarray
+    cov: np.ndarray
+    mu: np.ndarray | None = None  # joint mean of the last iteration (standardised states)
+    Sigma: np.ndarray | None = None
+    v: np.ndarray | None = None  # final sample weights, max 1
+    kl: list[float] = field(default_factory=list)
+    tempering: list[int] = field(default_factory=list)
+    rho: list[float] = field(default_factory=list)
+    n_effective: list[float] = field(default_factory=list)
+
+
+def standardise(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and scale of the contexts; a dimension that does not vary keeps scale 1."""
+    centre = s.mean(axis=0)
+    scale = s.std(axis=0)
+    scale = np.where(scale > 1e-12 * (1.0 + np.abs(centre)), scale, 1.0)
+    return centre, scale
+
+
+def log_gaussian_kernel(X: np.ndarray, mean: np.ndarray, var: np.ndarray) -> np.ndarray:
+    """``log N(x_i | mean, diag(var))``; an infinite variance makes a dimension flat."""
+    precision = np.where(np.isinf(var), 0.0, 1.0 / var)
+    log_det = np.sum(np.log(var[np.isfinite(var)]))
+    d = np.isfinite(var).sum()
+    return -0.5 * (((X - mean) ** 2) @ precision + log_det + d * LOG_2PI)
+
+
+def log_gaussian_density(X, mu, Sigma) -> np.ndarray:
+    """``log N(x_i | mu, Sigma)`` up to a constant."""
+    L = np.linalg.cholesky(Sigma)
+    Z = np.linalg.solve(L, (X - mu).T)
+    return -0.5 * np.sum(Z * Z, axis=0)
+
+
+def vip_policy(
+    s: np.ndarray,
+    w: np.ndarray,
+    C: np.ndarray,
+    s0: np.ndarray,
+    *,
+    projection: str = "I",
+    n_act: float = 5,
+    P_z: float = 10.0,
+    L: int = 10,
+    learn_sigma: bool = True,
+    optimizer: str = "gd",
+    n_opt_iter: int = 10,
+    init_state_var=1.0,
+    init_action_var=1.0,
+    prior_state_var: float = 1e-6,
+    prior_action_var: float = 1e6,
+    c_init: float = 0.1,
+    use_baseline: bool = True,
+    use_rho: bool = True,
+    min_var: float = 1e-8,
+    target_weights: str | None = None,
+) -> PolicyResult:
+    """Algorithm 1 for the situation ``s0`` on the samples ``(s, w, C)``.
+
+    ``s``: ``(N, d_s)`` contexts, already standardised, as is ``s0``; ``w``: ``(N, d_w)``
+    parameters in ``[0, 1]``; ``C``: ``(N,)`` costs (``+inf`` allowed).
+    """
+    d_s, d_w = s.shape[1], w.shape[1]
+    if target_weights is None:
+        target_weights = "model" if projection == "I" else "v"
+    X = np.hstack([s, w])
+    mu_0 = np.concatenate([s0, np.full(d_w, 0.5)])
+    S_0 = np.concatenate([np.full(d_s, prior_state_var), np.full(d_w, prior_action_var)])
+    var_0 = np.concatenate(
+        [np.broadcast_to(init_state_var, (d_s,)), np.broadcast_to(init_action_var, (d_w,))]
+    )
+
+    # Alg. 1 line 2
+    log_v = log_gaussian_kernel(X, mu_0, var_0)
+    log_v -= log_v.max()
+    result = PolicyResult(mean=np.full(d_w, 0.5), cov=np.eye(d_w) * UNIFORM_VAR)
+    sigma2 = np.where(np.isinf(var_0), 1.0, var_0)
+    meta = ip.MetaParameters(v=np.exp(log_v), alpha=1.0, k=1.0, sigma2=sigma2, c=np.zeros(0))
+    Sigma_prev: list[np.ndarray] = []
+    minimise = OPTIMIZERS[optimizer]
+    mu = Sigma = None
+
+    for _ in range(L):
+        v = np.exp(log_v)
+        # lines 4-6
+        V, rho = np.zeros_like(C), 1.0
+        if use_baseline or use_rho:
+            V_fit, rho_fit = gaussian_cost_model(s, C, v)
+            V = V_fit if use_baseline else V
+            rho = rho_fit if use_rho else rho
+        lp, n_temper = temper(log_target(log_v, C, V, rho), n_act)  # lines 7-10
+        result.rho.append(rho)
+        result.tempering.append(n_temper)
+        result.n_effective.append(float(np.exp(lp).sum()))
+
+        if projection == "M":
+            v_new = np.exp(lp)
+            m, S = weighted_moments(X, v_new)
+            A = S + np.diag(S_0)
+            mu = mu_0 + S_0 * np.linalg.solve(A, m - mu_0)
+            Sigma = S + min_var * np.eye(X.shape[1])
+            log_v = log_gaussian_density(X, mu, Sigma) if target_weights == "model" else lp
+            log_v -= log_v.max()
+            continue
+
+        # line 12: the I-projection
+        problem = ip.ProjectionProblem(
+            X=X,
+            log_p=clamp_log_target(lp, P_z),
+            mu_0=mu_0,
+            S_0=S_0,
+            Sigma_prev=np.array(Sigma_prev).reshape(len(Sigma_prev), X.shape[1], X.shape[1]),
+            sigma2_fixed=None if learn_sigma else sigma2,
+        )
+        if len(meta.c) < len(Sigma_prev):
+            meta.c = np.append(meta.c, c_init)
+        meta.v = np.maximum(np.exp(log_v), 1e-300)  # log(0) would not come back
+        theta0 = ip.pack(meta, problem)
+        opt = minimise(
+            lambda th, pb=problem: ip.safe_kl_and_gradient(th, pb),
+            lambda th, pb=problem: ip.kl(th, pb),
+            np.clip(theta0, *ip.theta_bounds(problem)),
+            n_iter=n_opt_iter,
+            bounds=ip.theta_bounds(problem),
+        )
+        meta = ip.unpack(opt.theta, problem)
+        mu, Sigma = ip.model(opt.theta, problem)
+        if target_weights == "model":
+            log_v = log_gaussian_density(X, mu, Sigma)
+            log_v -= log_v.max()
+        else:
+            log_v = np.log(meta.v)
+        Sigma_prev.append(Sigma)
+        result.kl.append(opt.value)
+
+    # line 17
+    mean, cov = condition(mu, Sigma, d_s, s0)
+    result.mean, result.cov = mean, cov
+    result.mu, result.Sigma, result.v = mu, Sigma, np.exp(log_v)
+    return result
+
+
+class VIP(HistoryLearner):
+    """VIP behind the ask/tell interface; one policy computation per distinct situation.
+
+    Hyperparameters (defaults from the paper where it gives them): ``projection`` "I" or
+    "M"; ``n_act`` = 5 (effective number of activations, Section 4.3); ``P_z`` = 10
+    (penalty for ``p_R ~ 0``, Cannon; 300 for the 2-link, 1e5 for the 4-link robot);
+    ``N`` = 1000 (history window, "between 100 and 10000"); ``L`` = 10 iterations;
+    ``learn_sigma`` (True: VIP-full; False: VIP-diag with ``sigma^2`` fixed);
+    ``optimizer`` "gd" (the paper's, ``n_opt_iter`` = 10) or "lbfgs" (default 50
+    iterations). The rest are the decisions documented in the module docstring.
+    ``last_policy`` keeps the :class:`PolicyResult` of the latest computation.
+    """
+
+    name = "vip"
+
+    def __init__(
+        self,
+        context_dim: int,
+        param_dim: int,
+        seed: int | None = None,
+        projection: str = "I",
+        n_act: float = 5,
+        P_z: float = 10.0,
+        N: int = 1000,
+        L: int = 10,
+        learn_sigma: bool = True,
+        optimizer: str = "gd",
+        n_opt_iter: int | None = None,
+        init_state_var=1.0,
+        init_action_var=1.0,
+        prior_state_var: float = 1e-6,
+        prior_action_var: float = 1e6,
+        c_init: float = 0.1,
+        use_baseline: bool = True,
+        use_rho: bool = True,
+        min_var: float = 1e-8,
+    ):
+        super().__init__(context_dim, param_dim, seed, N=N)
+        self.projection = check_choice("projection", projection, {"I", "M"})
+        self.n_act = check_positive("n_act", n_act)
+        if self.N < self.n_act:
+            raise ValueError(f"N (history window) must be >= n_act, got N={N}, n_act={n_act}")
+        self.P_z = check_positive("P_z", P_z)
+        self.L = check_positive_int("L", L)
+        self.learn_sigma = check_bool("learn_sigma", learn_sigma)
+        self.optimizer = check_choice("optimizer", optimizer, set(OPTIMIZERS))
+        if n_opt_iter is None:
+            n_opt_iter = 10 if optimizer == "gd" else 50
+        self.n_opt_iter = check_positive_int("n_opt_iter", n_opt_iter)
+        self.init_state_var = check_positive_vector(
+            "init_state_var", init_state_var, context_dim, allow_inf=True
+        )
+        self.init_action_var = check_positive_vector(
+            "init_action_var", init_action_var, param_dim, allow_inf=True
+        )
+        self.prior_state_var = check_positive("prior_state_var", prior_state_var)
+        self.prior_action_var = check_positive("prior_action_var", prior_action_var)
+        self.c_init = check_positive("c_init", c_init)
+        self.use_baseline = check_bool("use_baseline", use_baseline)
+        self.use_rho = check_bool("use_rho", use_rho)
+        self.min_var = check_positive("min_var", min_var, allow_zero=True)
+        self.min_samples = max(2, int(np.ceil(self.n_act)))
+        self.last_policy: PolicyResult | None = None
+
+    def _options(self) -> dict:
+        return dict(
+            projection=self.projection, n_act=self.n_act, P_z=self.P_z, L=self.L,
+            learn_sigma=self.learn_sigma, optimizer=self.optimizer, n_opt_iter=self.n_opt_iter,
+            init_state_var=self.init_state_var, init_action_var=self.init_action_var,
+            prior_state_var=self.prior_state_var, prior_action_var=self.prior_action_var,
+            c_init=self.c_init, use_baseline=self.use_baseline, use_rho=self.use_rho,
+            min_var=self.min_var,
+        )  # fmt: skip
+
+    def _policy(self, s0, s, w, C) -> tuple[np.ndarray, np.ndarray]:
+        centre, scale = standardise(s)
+        result = vip_policy((s - centre) / scale, w, C, (s0 - centre) / scale, **self._options())
+        self.last_policy = result
+        return result.mean, result.cov
