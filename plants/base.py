@@ -38,7 +38,9 @@ class EvaluationResult:
         raise AttributeError(f"EvaluationResult has no metric {name!r}; has {sorted(metrics)}")
 
 
-def check_batch(contexts, params, context_dim: int, param_dim: int) -> tuple[np.ndarray, np.ndarray]:
+def check_batch(
+    contexts, params, context_dim: int, param_dim: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Validate a batch for ``evaluate``: shapes, finiteness, params inside ``[0, 1]``."""
     contexts = np.atleast_2d(np.asarray(contexts, dtype=float))
     params = np.atleast_2d(np.asarray(params, dtype=float))

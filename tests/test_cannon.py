@@ -49,7 +49,9 @@ def test_two_angles_hit_the_same_target():
     cannon = plants.make("cannon")
     angles = np.linspace(0, 1, 20001)
     d, f, speed = 6.0, 0.4, 0.9
-    x = cannon.impact_position(np.tile([d, f], (angles.size, 1)), np.c_[angles, np.full_like(angles, speed)])
+    x = cannon.impact_position(
+        np.tile([d, f], (angles.size, 1)), np.c_[angles, np.full_like(angles, speed)]
+    )
     crossings = np.flatnonzero(np.diff(np.sign(x - d)))
     assert len(crossings) == 2
     flat, steep = angles[crossings]

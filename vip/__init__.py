@@ -56,4 +56,11 @@ def make_learner(name: str, *, context_dim: int, param_dim: int, seed: int | Non
     return cls(context_dim=context_dim, param_dim=param_dim, seed=seed, **fixed, **hyper)
 
 
-__all__ = ["Learner", "LearningCurve", "learner_class", "learner_names", "make_learner", "run_experiment"]
+__all__ = [
+    "Learner",
+    "LearningCurve",
+    "learner_class",
+    "learner_names",
+    "make_learner",
+    "run_experiment",
+]

@@ -43,7 +43,9 @@ def check_positive_vector(name: str, value, size: int, allow_inf: bool = False) 
         arr = np.full(size, arr[0])
     ok = arr.shape == (size,) and np.all(arr > 0) and (allow_inf or np.all(np.isfinite(arr)))
     if not ok or np.isnan(arr).any():
-        raise ValueError(f"{name} must be a positive number or {size} positive numbers, got {value!r}")
+        raise ValueError(
+            f"{name} must be a positive number or {size} positive numbers, got {value!r}"
+        )
     return arr
 
 

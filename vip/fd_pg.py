@@ -49,11 +49,15 @@ class FiniteDifferencePG(Learner):
         for name, box in (("context_low", context_low), ("context_high", context_high)):
             if box is not None and np.shape(box) not in ((context_dim,), ()):
                 raise ValueError(f"{name} must have {context_dim} entries, got {box!r}")
-        self.context_low = None if context_low is None else np.broadcast_to(
-            np.asarray(context_low, float), (context_dim,)
+        self.context_low = (
+            None
+            if context_low is None
+            else np.broadcast_to(np.asarray(context_low, float), (context_dim,))
         )
-        self.context_high = None if context_high is None else np.broadcast_to(
-            np.asarray(context_high, float), (context_dim,)
+        self.context_high = (
+            None
+            if context_high is None
+            else np.broadcast_to(np.asarray(context_high, float), (context_dim,))
         )
         self._theta = None
         self._pending: list[np.ndarray] = []

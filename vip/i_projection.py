@@ -151,8 +151,22 @@ def _forward(theta: np.ndarray, problem: ProjectionProblem) -> dict:
     g = log_q - problem.log_p_normalised
     kl = float(q @ g)
     return dict(
-        p=p, W=W, m=m, E=E, S=S, A=A, u=u, mu=mu, C_0=C_0, denom=denom,
-        Sigma=Sigma, L_inv=L_inv, R=R, q=q, g=g, kl=kl,
+        p=p,
+        W=W,
+        m=m,
+        E=E,
+        S=S,
+        A=A,
+        u=u,
+        mu=mu,
+        C_0=C_0,
+        denom=denom,
+        Sigma=Sigma,
+        L_inv=L_inv,
+        R=R,
+        q=q,
+        g=g,
+        kl=kl,
     )
 
 

@@ -48,8 +48,8 @@ def gradient_descent(
     f, g = fun(theta)
     n_evals = 1
     step = None
-    it = 0
-    for it in range(1, n_iter + 1):
+    done = 0
+    for _ in range(n_iter):
         g_inf = np.max(np.abs(g))
         if not np.isfinite(g_inf) or g_inf == 0.0:
             break
@@ -69,7 +69,8 @@ def gradient_descent(
         theta, step = trial, t
         f, g = fun(theta)
         n_evals += 1
-    return OptimizeResult(theta=theta, value=f, n_iter=it, n_evals=n_evals)
+        done += 1
+    return OptimizeResult(theta=theta, value=f, n_iter=done, n_evals=n_evals)
 
 
 def lbfgs(
@@ -88,7 +89,9 @@ def lbfgs(
 
     box = None if bounds is None else Bounds(bounds[0], bounds[1])
     res = minimize(fun, theta, jac=True, method="L-BFGS-B", bounds=box, options={"maxiter": n_iter})
-    return OptimizeResult(theta=res.x, value=float(res.fun), n_iter=int(res.nit), n_evals=int(res.nfev))
+    return OptimizeResult(
+        theta=res.x, value=float(res.fun), n_iter=int(res.nit), n_evals=int(res.nfev)
+    )
 
 
 OPTIMIZERS = {"gd": gradient_descent, "lbfgs": lbfgs}

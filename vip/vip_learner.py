@@ -38,6 +38,18 @@ Decisions where the paper is silent (each is a constructor argument):
 - The M-projection's ``Sigma = S + min_var I``: ``S`` is singular when fewer samples than
   dimensions carry weight, and the policy must still be sampleable.
 - A sample with cost ``+inf`` (a failed episode) has ``p_R = 0``; NaN costs are refused.
+- ``target_weights``: what multiplies the reward in ``p_R`` at the next iteration. The
+  paper (Section 4.2, last paragraph) uses the sample weights ``v_i`` of the previous
+  minimisation instead of the model density ``p(s_i, w_i; theta)``. For the
+  M-projection the two readings agree in spirit (its weights are ``p_R`` itself), so
+  ``"v"`` is its default. For the I-projection we default to the model density
+  ``q_l(x_i) = N(x_i | mu_l, Sigma_l)``: with exact gradients the optimiser is free to
+  put the meta-weights ``v_i`` on far-away, high-leverage samples that shape ``S``
+  (we saw them land on globally good samples in other situations and on the corners of
+  the box), so ``p_R = v * reward`` stops being local to ``s0`` and the policy
+  extrapolates. Measured on the Cannon task, 600 episodes, seeds 0 and 1: final mean
+  distance 0.58 / 0.60 m with ``"v"``, 0.05 / 0.07 m with ``"model"``. ``"v"`` remains
+  available for the faithful variant.
 
 With ``projection="M"``, ``L=1``, ``use_rho=False``, ``use_baseline=False`` and
 ``n_act=1`` this is exactly reward-weighted regression (Section 4.4; see ``vip.rwr`` and
@@ -223,8 +235,9 @@ class VIP(HistoryLearner):
     ``N`` = 1000 (history window, "between 100 and 10000"); ``L`` = 10 iterations;
     ``learn_sigma`` (True: VIP-full; False: VIP-diag with ``sigma^2`` fixed);
     ``optimizer`` "gd" (the paper's, ``n_opt_iter`` = 10) or "lbfgs" (default 50
-    iterations). The rest are the decisions documented in the module docstring.
-    ``last_policy`` keeps the :class:`PolicyResult` of the latest computation.
+    iterations); ``target_weights`` "model" or "v" (default: "model" for I, "v" for M).
+    The rest are the decisions documented in the module docstring. ``last_policy``
+    keeps the :class:`PolicyResult` of the latest computation.
     """
 
     name = "vip"
@@ -250,6 +263,7 @@ class VIP(HistoryLearner):
         use_baseline: bool = True,
         use_rho: bool = True,
         min_var: float = 1e-8,
+        target_weights: str | None = None,
     ):
         super().__init__(context_dim, param_dim, seed, N=N)
         self.projection = check_choice("projection", projection, {"I", "M"})
@@ -275,6 +289,9 @@ class VIP(HistoryLearner):
         self.use_baseline = check_bool("use_baseline", use_baseline)
         self.use_rho = check_bool("use_rho", use_rho)
         self.min_var = check_positive("min_var", min_var, allow_zero=True)
+        if target_weights is not None:
+            check_choice("target_weights", target_weights, {"model", "v"})
+        self.target_weights = target_weights
         self.min_samples = max(2, int(np.ceil(self.n_act)))
         self.last_policy: PolicyResult | None = None
 
@@ -285,7 +302,7 @@ class VIP(HistoryLearner):
             init_state_var=self.init_state_var, init_action_var=self.init_action_var,
             prior_state_var=self.prior_state_var, prior_action_var=self.prior_action_var,
             c_init=self.c_init, use_baseline=self.use_baseline, use_rho=self.use_rho,
-            min_var=self.min_var,
+            min_var=self.min_var, target_weights=self.target_weights,
         )  # fmt: skip
 
     def _policy(self, s0, s, w, C) -> tuple[np.ndarray, np.ndarray]:
