@@ -15,8 +15,10 @@ For each robot it times, in the same run and on the same core:
   ``Simulator`` reused, state reset and ``AdvanceTo(5)``, nothing else).
 
 ``full / baseline`` is the overhead of the plant interface (the figure to watch; 1.0 means
-none). Each figure is the median of ``--repeats`` runs; the machine is shared, so timings
-are noisy. Targets: 2-link >= 100 /s, 4-link >= 40 /s (``full``).
+none). Rates are per CPU second of this process (``time.process_time``), which is what
+one core delivers even when other processes share it; wall-clock rates are printed too.
+Each figure is the median of ``--repeats`` runs; the machine is shared, so timings are
+noisy. Targets: 2-link >= 100 /s, 4-link >= 40 /s (``full``).
 """
 
 from __future__ import annotations
@@ -61,24 +63,41 @@ def baseline_simulator(plant_obj):
     return simulator, plant, plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
 
 
-def time_baseline(plant_obj, v0s: np.ndarray) -> float:
+class Clock:
+    """Wall time and this process's CPU time; rates per CPU second are what one core does
+    when the machine is shared (other processes' time slices are not counted)."""
+
+    def __enter__(self):
+        self.wall, self.cpu = time.perf_counter(), time.process_time()
+        return self
+
+    def __exit__(self, *exc):
+        self.wall = time.perf_counter() - self.wall
+        self.cpu = time.process_time() - self.cpu
+
+
+def time_baseline(plant_obj, v0s: np.ndarray) -> tuple[float, float]:
     simulator, plant, plant_context = baseline_simulator(plant_obj)
     context = simulator.get_mutable_context()
     n = plant_obj.spec.n
-    start = time.perf_counter()
+    with Clock() as clock:
+        _run_baseline(simulator, plant, plant_context, context, v0s, n)
+    return len(v0s) / clock.cpu, len(v0s) / clock.wall
+
+
+def _run_baseline(simulator, plant, plant_context, context, v0s, n) -> None:
     for v0 in v0s:
         context.SetTime(0.0)
         plant.SetPositions(plant_context, np.zeros(n))
         plant.SetVelocities(plant_context, v0)
         simulator.Initialize()
         simulator.AdvanceTo(EPISODE_LENGTH)
-    return len(v0s) / (time.perf_counter() - start)
 
 
-def time_evaluate(plant_obj, contexts, params) -> tuple[float, np.ndarray]:
-    start = time.perf_counter()
-    result = plant_obj.evaluate(contexts, params)
-    return len(contexts) / (time.perf_counter() - start), result
+def time_evaluate(plant_obj, contexts, params) -> tuple[float, float, np.ndarray]:
+    with Clock() as clock:
+        result = plant_obj.evaluate(contexts, params)
+    return len(contexts) / clock.cpu, len(contexts) / clock.wall, result
 
 
 def bench(name: str, n: int, repeats: int, rng: np.random.Generator) -> dict:
@@ -95,15 +114,18 @@ def bench(name: str, n: int, repeats: int, rng: np.random.Generator) -> dict:
     v0s = np.array([plant_obj.start_state(c)[1] for c in full_contexts])
 
     plant_obj.evaluate(full_contexts[:3], full_params[:3])  # build and warm up
-    rates = {"full": [], "mixed": [], "baseline": []}
+    rates = {"full": [], "mixed": [], "baseline": [], "full_wall": [], "baseline_wall": []}
     for _ in range(repeats):
-        rate, result = time_evaluate(plant_obj, full_contexts, full_params)
+        rate, wall, result = time_evaluate(plant_obj, full_contexts, full_params)
         if result.success.mean() < 1.0:
             raise RuntimeError(f"{name}: the 'full' batch was meant to last 5 s every episode")
         rates["full"].append(rate)
-        rate, mixed = time_evaluate(plant_obj, mixed_contexts, mixed_params)
+        rates["full_wall"].append(wall)
+        rate, _, mixed = time_evaluate(plant_obj, mixed_contexts, mixed_params)
         rates["mixed"].append(rate)
-        rates["baseline"].append(time_baseline(plant_obj, v0s))
+        rate, wall = time_baseline(plant_obj, v0s)
+        rates["baseline"].append(rate)
+        rates["baseline_wall"].append(wall)
     med = {k: float(np.median(v)) for k, v in rates.items()}
     med["ratio"] = med["full"] / med["baseline"]
     med["ratios"] = [f / b for f, b in zip(rates["full"], rates["baseline"], strict=True)]
@@ -121,6 +143,7 @@ def main() -> None:
     cores = sorted(os.sched_getaffinity(0))
     print(f"cores available to this process: {cores} (run under `taskset -c 0` for one core)")
     rng = np.random.default_rng(0)
+    print("rollouts per CPU second of this process (= per core; wall-clock rates below)")
     print(
         f"{'robot':10s} {'full /s':>9s} {'mixed /s':>9s} {'(mean T)':>9s} "
         f"{'PD baseline /s':>15s} {'full/baseline':>14s} {'target':>7s}"
@@ -139,6 +162,7 @@ def main() -> None:
             + ", ".join(f"{x:.0f}" for x in r["all"]["baseline"])
             + "; ratios "
             + ", ".join(f"{x:.2f}" for x in r["ratios"])
+            + f"; wall-clock: full {r['full_wall']:.0f} /s, baseline {r['baseline_wall']:.0f} /s"
         )
 
 

@@ -67,10 +67,13 @@ def run(workers: int, config: cfg.Config, store: Path) -> tuple[float, dict]:
         ray.shutdown()
     assert report.failed == 0, report.errors
     client = MlflowClient(uri)
-    curves = {}
+    curves, cpu, busy = {}, 0.0, 0.0
     for r in tracking.search(client, [report.experiment_id], "tags.`vip.role` = 'trial'"):
-        curves[r.data.tags["vip.trial_key"]] = tracking.load_result(client, r)["curve"]
-    return seconds, curves
+        result = tracking.load_result(client, r)
+        curves[r.data.tags["vip.trial_key"]] = result["curve"]
+        cpu += result["cpu_seconds"]
+        busy += result["wall_seconds"]
+    return seconds, curves, cpu, busy
 
 
 def main() -> int:
@@ -87,7 +90,7 @@ def main() -> int:
             store.mkdir()
             load_before = os.getloadavg()[0]
             results[workers] = (*run(workers, config, store), load_before)
-    (t1, c1, l1), (t2, c2, l2) = results[1], results[2]
+    (t1, c1, u1, b1, l1), (t2, c2, u2, b2, l2) = results[1], results[2]
     same = set(c1) == set(c2) and all(
         json.dumps(c1[k]["cost"]) == json.dumps(c2[k]["cost"])
         and json.dumps(c1[k]["metrics"]) == json.dumps(c2[k]["metrics"])
@@ -95,9 +98,14 @@ def main() -> int:
     )
     speedup = t1 / t2
     print(f"{args.trials} trials x {args.episodes} episodes (VIP-I, Cannon), {os.cpu_count()} CPUs")
-    print(f"{'workers':>8} {'seconds':>9} {'trials/s':>9} {'load avg before':>16}")
-    print(f"{1:>8} {t1:>9.2f} {args.trials / t1:>9.3f} {l1:>16.2f}")
-    print(f"{2:>8} {t2:>9.2f} {args.trials / t2:>9.3f} {l2:>16.2f}")
+    # in flight = trial wall seconds / sweep seconds (how many trials ran at once);
+    # cores used = trial CPU seconds / sweep seconds: below "in flight" when other
+    # processes on a shared machine take the CPUs
+    head = f"{'workers':>8} {'seconds':>9} {'trials/s':>9} {'in flight':>10} {'cores used':>11}"
+    print(head + f" {'load avg before':>16}")
+    for w, t, u, b, la in ((1, t1, u1, b1, l1), (2, t2, u2, b2, l2)):
+        row = f"{w:>8} {t:>9.2f} {args.trials / t:>9.3f} {b / t:>10.2f} {u / t:>11.2f}"
+        print(row + f" {la:>16.2f}")
     verdict = "met" if speedup >= 1.7 else "MISSED"
     print(f"speed-up 2 vs 1 workers: {speedup:.2f}x (target >= 1.7x: {verdict})")
     print(f"identical results (every trial's curve, bitwise): {'yes' if same else 'NO'}")

@@ -11,9 +11,14 @@ learner, run on 2 worker processes (about 6-10 minutes on the 2-core machine whe
 not shared).
 
 VIP-I's fixed action variance ``init_action_var`` (the sigma^2 that the fixed-diagonal
-variant keeps; the paper does not give it) is 0.05 here: with the default 1.0 in the
-[0, 1] box the samples are mostly clipped to the box's faces and nothing is learned in
-this budget, with 0.01 the exploration is too narrow (measured on seed 0; see the report).
+variant keeps; the paper does not give it) is 0.05 here. With the default 1.0 in the
+[0, 1] box most samples are clipped to the box's faces; on seed 0, 0.05 was the only one
+of 0.01, 0.02, 0.05, 0.1, 0.2 and 1.0 with which VIP-I balanced within 3000 episodes, with
+the ``vip`` code of 2026-12-13 09:17 (not with later versions; see the README's results).
+
+The table gives, per learner, the median over seeds of the final cost of the policy's
+mean, how many seeds' means balance at the end, and the median number of episodes after
+which a seed's mean first balanced (inf: in fewer than half of the seeds).
 
 Prints a table (medians over seeds) and writes ``--out`` (a PNG of the median learning
 curves with quartile bands), a JSON of every curve next to it, and for each learner the
@@ -36,7 +41,7 @@ FORCE = 25.0
 
 
 def run_one(job: tuple[str, int, int, int, float]) -> dict:
-    learner_name, seed, episodes, eval_every, action_var = job
+    learner_name, seed, episodes, eval_every, action_var, target_weights = job
     import plants
     import vip
 
@@ -44,6 +49,10 @@ def run_one(job: tuple[str, int, int, int, float]) -> dict:
     options = {}
     if learner_name == "vip-i":
         options = {"learn_sigma": False, "n_act": 5, "P_z": 300, "init_action_var": action_var}
+        if target_weights is not None:
+            options["target_weights"] = target_weights
+        if os.environ.get("VIP_WARM_START"):
+            options["warm_start"] = os.environ["VIP_WARM_START"]
     learner = vip.make_learner(
         learner_name, context_dim=plant.context_dim, param_dim=plant.param_dim, seed=seed, **options
     )
@@ -116,12 +125,14 @@ def main() -> None:
     parser.add_argument("--eval-every", type=int, default=150)
     parser.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     parser.add_argument("--init-action-var", type=float, default=0.05)
+    parser.add_argument("--target-weights", choices=["v", "model"], default=None,
+                        help="VIP's target_weights (default: the learner's)")  # fmt: skip
     parser.add_argument("--learners", nargs="+", default=["vip-i", "cmaes"])
     parser.add_argument("--out", type=Path, default=Path("outputs/learn_two_link.png"))
     args = parser.parse_args()
 
     jobs = [
-        (name, seed, args.episodes, args.eval_every, args.init_action_var)
+        (name, seed, args.episodes, args.eval_every, args.init_action_var, args.target_weights)
         for seed in range(args.seeds)
         for name in args.learners
     ]

@@ -52,8 +52,13 @@ services:
 
   sweep:
     <<: *vip
-    command: ["run", "${SWEEP_CONFIG:-configs/cannon_fig3_smoke.yaml}",
-              "--ray-address=ray-head:6379", "--tracking-uri=http://mlflow:5000"]
+    # A Ray driver must run on a Ray node: join as a node with no CPUs, then launch.
+    entrypoint: ["sh", "-c"]
+    command:
+      - >-
+        ray start --address=ray-head:6379 --num-cpus=0 &&
+        exec vip-sweep run ${SWEEP_CONFIG:-configs/cannon_fig3_smoke.yaml}
+        --ray-address=ray-head:6379 --tracking-uri=http://mlflow:5000
     environment:
       <<: *env
       VIP_STORE: /results     # outputs/ (PNG, CSV) go to the bind mount below

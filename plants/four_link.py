@@ -18,6 +18,13 @@ Contexts: ``n_forces = 16`` fixed directions (drawn once with ``force_seed``) as
     ``n_forces=None`` draws a fresh direction for every episode.
 Movement plan: 6 via-points and an onset delay -> 39 parameters (the paper's count; see
     :mod:`plants.push_recovery`).
+Time step: 5 ms (the 2-link robot's 10 ms would need gains too low for the light shank:
+    the knee's effective inertia upright is 0.26 kg m^2).
+Difficulty: a saturated LQR at the upright posture recovers all 16 default directions at
+    |F| = 5 and 15 N s and fails 15 of 16 at 25 N s (tested). CMA-ES (39 parameters,
+    6000 episodes, one seed) found a balancing plan for direction 3 (mostly on the shank)
+    but not for direction 0 (mostly on the trunk); whether every direction can be
+    recovered within the torque limits is not known.
 """
 
 from __future__ import annotations

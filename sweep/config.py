@@ -145,11 +145,6 @@ class Point:
             "n_eval": self.n_eval,
         }
 
-    @property
-    def key(self) -> str:
-        """Content hash of :meth:`spec` plus the base seed lives in :class:`Config`."""
-        return _digest(self.spec())
-
 
 @dataclass(frozen=True)
 class Config:
@@ -429,7 +424,11 @@ def validate(raw: dict, path="<config>", dry_run: bool = True) -> Config:
                     label=str(label),
                     vkey=vkey,
                     learner_name=variant.get("learner", learner_cfg.get("name")),
-                    projection=variant.get("projection", learner_cfg.get("projection")),
+                    # a variant naming its own learner does not inherit the base projection
+                    projection=variant.get(
+                        "projection",
+                        None if "learner" in variant else learner_cfg.get("projection"),
+                    ),
                     hyper=dict(v_hyper),
                     plant_name=plant_name,
                     plant_options=dict(v_options),

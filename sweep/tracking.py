@@ -239,6 +239,8 @@ def log_trial(client, exp_id, parent_id, config, point, index, seeds, result) ->
         for k, v in curve["metrics"].items()
     ]
     finals.append(Metric("seconds", float(curve["seconds"]), now, 0))
+    if "cpu_seconds" in result:
+        finals.append(Metric("cpu_seconds", float(result["cpu_seconds"]), now, 0))
     log_batch(client, run_id, metrics=_curve_metrics(curve) + finals, params=_params(params))
     client.log_dict(run_id, result, "curve.json")
     client.set_terminated(run_id, "FINISHED")

@@ -54,7 +54,7 @@ def run_trial(spec: dict, seeds: dict, placement_group=None, progress=None) -> d
 
     ``progress(done, total, last_eval_cost)`` is called after every evaluation.
     """
-    started = time.time()
+    started, cpu_started = time.time(), time.process_time()
     plant = build_plant(spec, placement_group)
     try:
         learner = vip.make_learner(
@@ -84,6 +84,7 @@ def run_trial(spec: dict, seeds: dict, placement_group=None, progress=None) -> d
         "pid": os.getpid(),
         "node_id": _node_id(),
         "wall_seconds": time.time() - started,
+        "cpu_seconds": time.process_time() - cpu_started,  # this process only (not actors)
     }
 
 

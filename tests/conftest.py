@@ -8,6 +8,7 @@ would stop every Ray on the machine).
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -195,6 +196,7 @@ class RayCluster:
                 os.kill(pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
+        shutil.rmtree(self.temp_dir, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")
@@ -231,7 +233,8 @@ def run_cli(args, cwd, timeout=300, **env) -> subprocess.CompletedProcess:
 
 
 class MlflowServer:
-    """``mlflow server`` on a free port of 127.0.0.1, with its own SQLite and artifacts."""
+    """``mlflow server`` on a free port of 127.0.0.1, with its own SQLite and artifacts;
+    started at construction, ready after :meth:`wait`."""
 
     def __init__(self, root: Path):
         self.port = free_port()
@@ -257,16 +260,19 @@ class MlflowServer:
             env=sweep_env(),
             start_new_session=True,
         )
+
+    def wait(self, timeout: float = 120) -> MlflowServer:
+        """Block until ``/health`` answers (start-up takes 10-25 s: let other work overlap)."""
         import urllib.request
 
-        deadline = time.time() + 90
+        deadline = time.time() + timeout
         while time.time() < deadline:
             if self.proc.poll() is not None:
                 raise RuntimeError(Path(self.log.name).read_text()[-3000:])
             try:
                 with urllib.request.urlopen(self.uri + "/health", timeout=2) as r:
                     if r.status == 200:
-                        return
+                        return self
             except OSError:
                 time.sleep(0.5)
         raise RuntimeError(

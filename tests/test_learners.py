@@ -120,3 +120,49 @@ def test_failed_episodes_with_infinite_cost_keep_every_policy_finite():
         mean, cov = learner.policy(contexts[0])
         assert np.all(np.isfinite(params)) and np.all(np.isfinite(mean)), name
         assert np.all(np.isfinite(cov)), name
+
+
+class Bowl:
+    """A contextual quadratic: the best parameters move linearly with the context."""
+
+    context_dim, param_dim = 1, 2
+    context_low, context_high = np.zeros(1), np.ones(1)
+
+    def sample_contexts(self, n, rng):
+        return rng.uniform(0, 1, size=(n, 1))
+
+    def optimum(self, contexts):
+        return np.hstack([0.3 + 0.4 * contexts, 0.7 - 0.4 * contexts])
+
+    def evaluate(self, contexts, params):
+        return plants.EvaluationResult(
+            cost=100 * np.sum((params - self.optimum(contexts)) ** 2, axis=1)
+        )
+
+
+@pytest.mark.parametrize(
+    "name, kwargs, episodes",
+    [
+        ("vip-i", {"L": 5}, 150),
+        ("vip-m", {}, 150),
+        ("rwr", {"bandwidth": 0.2, "temperature": 3.0}, 300),
+        ("crkr", {"bandwidth": 0.2}, 300),
+        ("fd-pg", {"n_centres": 2, "step": 0.05}, 3000),
+    ],
+)
+def test_every_contextual_learner_improves_on_a_contextual_bowl(name, kwargs, episodes):
+    plant = Bowl()
+    learner = vip.make_learner(name, context_dim=1, param_dim=2, seed=0, **kwargs)
+    curve = vip.run_experiment(learner, plant, episodes, batch_size=10, eval_every=episodes)
+    assert curve.cost[-1] < 0.5 * curve.cost[0], curve.cost
+
+
+def test_cmaes_finds_the_optimum_of_one_situation():
+    plant = Bowl()
+    learner = vip.make_learner("cmaes", context_dim=1, param_dim=2, seed=0)
+    for _ in range(40):
+        contexts = np.full((10, 1), 0.5)
+        params = learner.ask(contexts)
+        learner.tell(contexts, params, plant.evaluate(contexts, params).cost)
+    mean, _ = learner.policy([0.5])
+    np.testing.assert_allclose(mean, plant.optimum(np.array([[0.5]]))[0], atol=1e-3)

@@ -201,12 +201,13 @@ def _impulse_by_force_pulse(robot, pushes, pulse):
 
 @pytest.mark.parametrize("context", [[25.0], [10.0, 5.0, 20.0, 8.0]])
 def test_impulse_model_matches_a_short_large_force(two, four, context):
-    """dv = M^-1 J^T F agrees with a 1 ms force of the same impulse within 1 %."""
+    """dv = M^-1 J^T F agrees with a force F / 1 ms held for 1 ms within 0.1 % (measured
+    1e-5 and 5e-5; the difference shrinks as the pulse's length squared)."""
     robot = two if len(context) == 1 else four
     q0, dv = robot.start_state(np.array(context))
     pushes = robot.pushes(np.array(context))
     simulated = _impulse_by_force_pulse(robot, pushes, pulse=1e-3)
-    assert np.linalg.norm(simulated - dv) <= 0.01 * np.linalg.norm(dv)
+    assert np.linalg.norm(simulated - dv) <= 1e-3 * np.linalg.norm(dv)
 
 
 @pytest.mark.parametrize("name", ["two_link", "four_link"])

@@ -274,36 +274,29 @@ def test_cli_default_local_ray_compare_and_status(tmp_path):
     assert again.returncode == 0 and "4 already finished in MLflow, running 0" in again.stderr
 
 
-def test_mlflow_tracking_server(ray_cluster, tmp_path):
-    server = MlflowServer(tmp_path)
-    try:
-        _, path = small_config(tmp_path, name="served", trials=1)
-        args = ["--tracking-uri", server.uri]
-        out = run_cli(["run", str(path), "--ray-address", ray_cluster.address, *args], tmp_path)
-        assert out.returncode == 0, out.stderr[-3000:]
-        table = run_cli(["compare", "--experiment", "served", *args], cwd=tmp_path).stdout
-        assert "VIP-I" in table and "VIP-M" in table
-        client = MlflowClient(server.uri)
-        exp = client.get_experiment_by_name("served")
-        parent = runs(client, exp.experiment_id, "point")[0]
-        assert "learning_curve.png" in {a.path for a in client.list_artifacts(parent.info.run_id)}
-        assert not (tmp_path / "mlflow.db").exists()  # everything went to the server
-    finally:
-        server.stop()
-
-
-def test_two_node_cluster_over_ray_address(tmp_path):
+def test_two_node_cluster_and_mlflow_tracking_server(tmp_path):
     """``ray start --head`` plus a second ``ray start --address`` node with its own
-    resources; the smoke sweep joins with ``--ray-address`` and runs on both nodes."""
-    cluster = RayCluster(head_cpus=1, head_resources='{"head_node": 1}')
+    resources, and an ``mlflow server`` on 127.0.0.1: the smoke sweep joins the cluster with
+    ``--ray-address``, runs on both nodes and logs over HTTP; ``compare`` reads it back."""
+    server, cluster = MlflowServer(tmp_path), None
     try:
+        cluster = RayCluster(head_cpus=1, head_resources='{"head_node": 1}')
         cluster.add_node(cpus=1, resources='{"second_node": 1}')
+        server.wait()
         _, path = small_config(tmp_path, name="two-nodes", trials=2)
-        out = run_cli(["run", str(path), "--ray-address", cluster.address], cwd=tmp_path)
+        args = ["--tracking-uri", server.uri]
+        out = run_cli(["run", str(path), "--ray-address", cluster.address, *args], tmp_path)
         assert out.returncode == 0, out.stderr[-3000:]
-        client = MlflowClient(tracking.default_tracking_uri(tmp_path))
+        client = MlflowClient(server.uri)
         exp = client.get_experiment_by_name("two-nodes")
         nodes = {c.data.tags["vip.node_id"] for c in runs(client, exp.experiment_id, "trial")}
         assert len(nodes) == 2, nodes
+        parent = runs(client, exp.experiment_id, "point")[0]
+        assert "learning_curve.png" in {a.path for a in client.list_artifacts(parent.info.run_id)}
+        assert not (tmp_path / "mlflow.db").exists()  # everything went to the server
+        table = run_cli(["compare", "--experiment", "two-nodes", *args], cwd=tmp_path).stdout
+        assert "VIP-I" in table and "VIP-M" in table and "2/2" in table
     finally:
-        cluster.stop()
+        if cluster is not None:
+            cluster.stop()
+        server.stop()

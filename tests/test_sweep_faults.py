@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import signal
+import sqlite3
 import subprocess
 import time
 
@@ -56,14 +57,37 @@ def trial_runs(tmp_path, name):
     return tracking.search(client, [exp.experiment_id], "tags.`vip.role` = 'trial'")
 
 
-def wait_until(predicate, timeout, what):
+def count_finished(tmp_path) -> int:
+    """FINISHED trial runs, read-only straight from SQLite: an MlflowClient here could race
+    the driver's creation of the schema."""
+    db = tmp_path / "mlflow.db"
+    if not db.exists():
+        return 0
+    try:
+        with sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5) as con:
+            (n,) = con.execute(
+                "SELECT count(*) FROM runs r JOIN tags t ON r.run_uuid = t.run_uuid "
+                "WHERE t.key = 'vip.role' AND t.value = 'trial' AND r.status = 'FINISHED' "
+                "AND r.lifecycle_stage = 'active'"
+            ).fetchone()
+    except sqlite3.OperationalError:  # schema not created yet, or locked
+        return 0
+    return n
+
+
+def wait_until(predicate, timeout, what, proc):
+    """Poll ``predicate``; fail at once (with its stderr) if ``proc`` ends first."""
     deadline = time.time() + timeout
     while time.time() < deadline:
         value = predicate()
         if value:
             return value
+        if proc.poll() is not None:
+            raise AssertionError(f"vip-sweep exited {proc.returncode} before {what}: "
+                                 f"{proc.stderr.read()[-3000:]}")  # fmt: skip
         time.sleep(0.2)
-    raise AssertionError(f"timed out waiting for {what}")
+    proc.kill()
+    raise AssertionError(f"timed out waiting for {what}: {proc.communicate()[1][-3000:]}")
 
 
 def check_complete(tmp_path, config, check_indices):
@@ -86,7 +110,7 @@ def test_killed_worker_is_retried_and_the_sweep_finishes(ray_cluster, tmp_path):
     config, path = slow_config(tmp_path, "worker-kill", trials=3)
     proc = start(path, tmp_path, ray_cluster.address)
     try:
-        pids = wait_until(lambda: trial_workers(ray_cluster.temp_dir), 120, "a running trial")
+        pids = wait_until(lambda: trial_workers(ray_cluster.temp_dir), 120, "a running trial", proc)
         time.sleep(0.5)
         victim = pids[0]
         os.kill(victim, signal.SIGKILL)
@@ -101,24 +125,23 @@ def test_killed_worker_is_retried_and_the_sweep_finishes(ray_cluster, tmp_path):
 
 def test_interrupted_and_killed_driver_resumes_without_duplicates(ray_cluster, tmp_path):
     config, path = slow_config(tmp_path, "driver-kill", trials=6)
-    finished = lambda: [r for r in trial_runs(tmp_path, config.name) if r.info.status == "FINISHED"]  # noqa: E731
 
     # 1. Ctrl-C: the driver cancels its trials, says how to resume, exits 130
     proc = start(path, tmp_path, ray_cluster.address)
-    wait_until(lambda: len(finished()) >= 1, 180, "a finished trial")
+    wait_until(lambda: count_finished(tmp_path) >= 1, 180, "a finished trial", proc)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err[-3000:]
     assert "run the same command again to resume" in err
-    a = len(finished())
+    a = count_finished(tmp_path)
     assert 1 <= a < config.trials
 
     # 2. SIGKILL: nothing to clean up, no chance to write anything more
     proc = start(path, tmp_path, ray_cluster.address)
-    wait_until(lambda: len(finished()) >= a + 1, 180, "one more finished trial")
+    wait_until(lambda: count_finished(tmp_path) >= a + 1, 180, "one more finished trial", proc)
     proc.kill()
     proc.communicate(timeout=60)
-    b = len(finished())
+    b = count_finished(tmp_path)
     assert a < b < config.trials, (a, b)
 
     # 3. the same command again runs only what did not finish

@@ -132,12 +132,6 @@ class Learner:
     def policy(self, context) -> tuple[np.ndarray, np.ndarray]:
         raise NotImplementedError
 
-    def sample_policy(self, context, n: int = 1) -> np.ndarray:
-        """``n`` draws from ``policy(context)``, clipped to the parameter box ``[0, 1]``."""
-        mean, cov = self.policy(context)
-        draws = self.rng.multivariate_normal(mean, cov, size=n, method="cholesky")
-        return np.clip(draws, 0.0, 1.0)
-
 
 UNIFORM_VAR = 1.0 / 12.0  # variance of the uniform distribution on [0, 1]
 

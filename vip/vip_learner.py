@@ -31,7 +31,8 @@ Decisions where the paper is silent (each is a constructor argument):
   iterations of this policy computation (the equation of Section 4.2); ``Sigma_0`` enters
   through ``k diag(sigma^2)``.
 - The meta-parameters start at ``alpha = 1``, ``k = 1``, ``c_j = c_init`` and are carried
-  over from one iteration ``l`` to the next (warm start), as are the ``v_i``.
+  over from one iteration ``l`` to the next (warm start); the ``v_i`` restart from the
+  weights that multiply the reward (see ``target_weights`` below).
 - With fewer than ``max(2, n_act)`` samples there is nothing to fit: the policy is the
   uniform distribution on the box (returned as its mean 0.5 and covariance ``I / 12``,
   and sampled uniformly).
@@ -140,6 +141,7 @@ def vip_policy(
     use_rho: bool = True,
     min_var: float = 1e-8,
     target_weights: str | None = None,
+    warm_start: str = "weights",
 ) -> PolicyResult:
     """Algorithm 1 for the situation ``s0`` on the samples ``(s, w, C)``.
 
@@ -200,7 +202,8 @@ def vip_policy(
         )
         if len(meta.c) < len(Sigma_prev):
             meta.c = np.append(meta.c, c_init)
-        meta.v = np.maximum(np.exp(log_v), 1e-300)  # log(0) would not come back
+        start = lp if warm_start == "target" else log_v
+        meta.v = np.maximum(np.exp(start), 1e-300)  # log(0) would not come back
         theta0 = ip.pack(meta, problem)
         opt = minimise(
             lambda th, pb=problem: ip.safe_kl_and_gradient(th, pb),
@@ -264,6 +267,7 @@ class VIP(HistoryLearner):
         use_rho: bool = True,
         min_var: float = 1e-8,
         target_weights: str | None = None,
+        warm_start: str = "weights",
     ):
         super().__init__(context_dim, param_dim, seed, N=N)
         self.projection = check_choice("projection", projection, {"I", "M"})
@@ -292,6 +296,7 @@ class VIP(HistoryLearner):
         if target_weights is not None:
             check_choice("target_weights", target_weights, {"model", "v"})
         self.target_weights = target_weights
+        self.warm_start = check_choice("warm_start", warm_start, {"weights", "target"})
         self.min_samples = max(2, int(np.ceil(self.n_act)))
         self.last_policy: PolicyResult | None = None
 
@@ -303,6 +308,7 @@ class VIP(HistoryLearner):
             prior_state_var=self.prior_state_var, prior_action_var=self.prior_action_var,
             c_init=self.c_init, use_baseline=self.use_baseline, use_rho=self.use_rho,
             min_var=self.min_var, target_weights=self.target_weights,
+            warm_start=self.warm_start,
         )  # fmt: skip
 
     def _policy(self, s0, s, w, C) -> tuple[np.ndarray, np.ndarray]:
