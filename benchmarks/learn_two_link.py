@@ -12,9 +12,8 @@ not shared).
 
 VIP-I's fixed action variance ``init_action_var`` (the sigma^2 that the fixed-diagonal
 variant keeps; the paper does not give it) is 0.05 here. With the default 1.0 in the
-[0, 1] box most samples are clipped to the box's faces; on seed 0, 0.05 was the only one
-of 0.01, 0.02, 0.05, 0.1, 0.2 and 1.0 with which VIP-I balanced within 3000 episodes, with
-the ``vip`` code of 2026-12-13 09:17 (not with later versions; see the README's results).
+[0, 1] box most samples are clipped to the box's faces. VIP's other settings are its
+defaults; ``--target-weights`` switches that one decision (see ``vip/vip_learner.py``).
 
 The table gives, per learner, the median over seeds of the final cost of the policy's
 mean, how many seeds' means balance at the end, and the median number of episodes after
@@ -51,8 +50,6 @@ def run_one(job: tuple[str, int, int, int, float]) -> dict:
         options = {"learn_sigma": False, "n_act": 5, "P_z": 300, "init_action_var": action_var}
         if target_weights is not None:
             options["target_weights"] = target_weights
-        if os.environ.get("VIP_WARM_START"):
-            options["warm_start"] = os.environ["VIP_WARM_START"]
     learner = vip.make_learner(
         learner_name, context_dim=plant.context_dim, param_dim=plant.param_dim, seed=seed, **options
     )

@@ -7,4 +7,4 @@ plant: {name: four_link, options: {n_forces: 16, force_norm: 25.0, force_noise: 
 budget: {episodes: 60, batch_size: 30}
 evaluation: {every: 30, n_eval: 4}
 metric: success
-learner: {name: vip-i, hyper: {n_act: 10, P_z: 1e5, learn_sigma: false}}
+learner: {name: vip-i, hyper: {n_act: 10, P_z: 1e5, learn_sigma: false, init_action_var: 0.05}}

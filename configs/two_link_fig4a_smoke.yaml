@@ -8,6 +8,6 @@ budget: {episodes: 60, batch_size: 30}
 evaluation: {every: 30, n_eval: 1}
 metric: success
 variants:
-  VIP-full: {learner: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: true}}
-  VIP-diag: {learner: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: false}}
+  VIP-full: {learner: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: true, init_action_var: 0.05}}
+  VIP-diag: {learner: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: false, init_action_var: 0.05}}
   CMA-ES: {learner: cmaes, hyper: {popsize: 30, report: best}}

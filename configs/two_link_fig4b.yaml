@@ -9,5 +9,5 @@ budget: {episodes: 15000, batch_size: 30}
 evaluation: {every: 300, n_eval: 20}
 metric: success
 variants:
-  VIP-diag: {learner: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: false}}
+  VIP-diag: {learner: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: false, init_action_var: 0.05}}
   CMA-ES: {learner: cmaes, hyper: {popsize: 30, report: best}}

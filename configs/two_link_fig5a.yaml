@@ -9,7 +9,7 @@ plant: {name: two_link, options: {force_range: [0.0, 25.0]}, actors: 0}
 budget: {episodes: 15000, batch_size: 30}
 evaluation: {every: 300, n_eval: 20}
 metric: success
-learner: {name: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: false}}
+learner: {name: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: false, init_action_var: 0.05}}
 variants:
   VIP-I: {projection: I}
   VIP-M: {projection: M}

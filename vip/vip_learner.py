@@ -31,8 +31,13 @@ Decisions where the paper is silent (each is a constructor argument):
   iterations of this policy computation (the equation of Section 4.2); ``Sigma_0`` enters
   through ``k diag(sigma^2)``.
 - The meta-parameters start at ``alpha = 1``, ``k = 1``, ``c_j = c_init`` and are carried
-  over from one iteration ``l`` to the next (warm start); the ``v_i`` restart from the
-  weights that multiply the reward (see ``target_weights`` below).
+  over from one iteration ``l`` to the next. ``warm_start``: where the optimiser starts
+  the ``v_i`` of iteration ``l``: ``"target"`` (default) at the tempered ``p_R`` of that
+  iteration, i.e. at the M-projection's solution, from which the I-projection moves
+  towards the cost-averse one; ``"weights"`` at the weights of iteration ``l - 1``.
+  Measured on the 2-link robot at F = 25 N s (VIP-diag, 5 seeds x 3000 episodes):
+  ``"weights"`` balanced 0 of 5 seeds, ``"target"`` 5 of 5 (first balancing mean after a
+  median of 900 episodes); on the Cannon both reach about 0.05-0.08 m in 600 episodes.
 - With fewer than ``max(2, n_act)`` samples there is nothing to fit: the policy is the
   uniform distribution on the box (returned as its mean 0.5 and covariance ``I / 12``,
   and sampled uniformly).
@@ -141,7 +146,7 @@ def vip_policy(
     use_rho: bool = True,
     min_var: float = 1e-8,
     target_weights: str | None = None,
-    warm_start: str = "weights",
+    warm_start: str = "target",
 ) -> PolicyResult:
     """Algorithm 1 for the situation ``s0`` on the samples ``(s, w, C)``.
 
@@ -238,7 +243,8 @@ class VIP(HistoryLearner):
     ``N`` = 1000 (history window, "between 100 and 10000"); ``L`` = 10 iterations;
     ``learn_sigma`` (True: VIP-full; False: VIP-diag with ``sigma^2`` fixed);
     ``optimizer`` "gd" (the paper's, ``n_opt_iter`` = 10) or "lbfgs" (default 50
-    iterations); ``target_weights`` "model" or "v" (default: "model" for I, "v" for M).
+    iterations); ``target_weights`` "model" or "v" (default: "model" for I, "v" for M);
+    ``warm_start`` "target" or "weights".
     The rest are the decisions documented in the module docstring. ``last_policy``
     keeps the :class:`PolicyResult` of the latest computation.
     """
@@ -267,7 +273,7 @@ class VIP(HistoryLearner):
         use_rho: bool = True,
         min_var: float = 1e-8,
         target_weights: str | None = None,
-        warm_start: str = "weights",
+        warm_start: str = "target",
     ):
         super().__init__(context_dim, param_dim, seed, N=N)
         self.projection = check_choice("projection", projection, {"I", "M"})
