@@ -14,6 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from vip.gaussian import sample_gaussian
+from vip.history import History
+
 
 def check_positive_int(name: str, value, minimum: int = 1) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
@@ -153,9 +156,7 @@ class HistoryLearner(Learner):
         self._history = None
 
     @property
-    def history(self):
-        from vip.history import History
-
+    def history(self) -> History:
         if self._history is None:
             self._history = History(self.context_dim, self.param_dim, self.N)
         return self._history
@@ -170,8 +171,6 @@ class HistoryLearner(Learner):
         return self._policy(s0, *self.history.arrays())
 
     def ask(self, contexts) -> np.ndarray:
-        from vip.gaussian import sample_gaussian
-
         contexts = self._check_contexts(contexts)
         if len(self.history) < self.min_samples:
             return self.rng.uniform(size=(contexts.shape[0], self.param_dim))

@@ -64,7 +64,6 @@ the test that checks it).
 
 from __future__ import annotations
 
-import logging
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -82,8 +81,6 @@ from vip.base import (
 from vip.gaussian import LOG_2PI, condition, weighted_moments
 from vip.optimize import OPTIMIZERS
 from vip.reward import clamp_log_target, gaussian_cost_model, log_target, temper
-
-log = logging.getLogger(__name__)
 
 
 @dataclass
