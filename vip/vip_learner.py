@@ -207,12 +207,13 @@ def vip_policy(
         start = lp if warm_start == "target" else log_v
         meta.v = np.maximum(np.exp(start), 1e-300)  # log(0) would not come back
         theta0 = ip.pack(meta, problem)
+        bounds = ip.theta_bounds(problem)
         opt = minimise(
             lambda th, pb=problem: ip.safe_kl_and_gradient(th, pb),
             lambda th, pb=problem: ip.kl(th, pb),
-            np.clip(theta0, *ip.theta_bounds(problem)),
+            np.clip(theta0, *bounds),
             n_iter=n_opt_iter,
-            bounds=ip.theta_bounds(problem),
+            bounds=bounds,
         )
         meta = ip.unpack(opt.theta, problem)
         mu, Sigma = ip.model(opt.theta, problem)
