@@ -33,6 +33,7 @@ import numpy as np
 
 import plants
 from vip.batch_policy import vip_policies
+from vip.optimize import LINE_SEARCHES
 from vip.vip_learner import standardise, vip_policy
 
 SIZES = {
@@ -78,7 +79,7 @@ def main() -> None:
     parser.add_argument("--N", type=int, default=1000)
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--cache", type=Path, default=Path("/tmp"))
-    parser.add_argument("--line-search", default="adaptive", choices=["double", "adaptive"])
+    parser.add_argument("--line-search", default="double", choices=list(LINE_SEARCHES))
     args = parser.parse_args()
     print(f"{'size':>10} {'D':>3} {'B':>3} {'old ms/policy':>14} {'new ms/policy':>14} "
           f"{'ratio':>6} {'max rel diff':>12} {'peak MB':>8}")  # fmt: skip

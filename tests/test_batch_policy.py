@@ -10,7 +10,7 @@ from vip import i_projection as ip
 from vip.base import HistoryLearner
 from vip.batch_policy import vip_policies
 from vip.gaussian import safe_cholesky
-from vip.optimize import gradient_descent, gradient_descent_batch
+from vip.optimize import barzilai_borwein, gradient_descent, gradient_descent_batch
 from vip.vip_learner import VIP, standardise, vip_policy
 
 
@@ -93,7 +93,7 @@ class _Quadratic:
         return np.array([self.grad(t, b) for t, b in zip(state.theta, idx, strict=True)])
 
 
-@pytest.mark.parametrize("line_search", ["double", "adaptive"])
+@pytest.mark.parametrize("line_search", ["double", "adaptive", "bb"])
 def test_the_batched_optimiser_takes_each_problems_own_path(line_search):
     rng = np.random.default_rng(2)
     B, n = 5, 6
@@ -138,10 +138,11 @@ def cannon_window(n=300, seed=0):
         dict(projection="I", L=4, learn_sigma=False, init_action_var=0.05),
         dict(projection="I", L=4, target_weights="v", warm_start="weights"),
         dict(projection="I", L=4, line_search="adaptive"),
+        dict(projection="I", L=4, line_search="bb"),
         dict(projection="M", L=4),
         dict(projection="M", L=4, target_weights="model"),
     ],
-    ids=["I", "I-diag", "I-literal", "I-adaptive", "M", "M-model"],
+    ids=["I", "I-diag", "I-literal", "I-adaptive", "I-bb", "M", "M-model"],
 )
 def test_batched_policies_agree_with_the_sequential_reference(options):
     s, w, C, S0 = cannon_window()
@@ -268,3 +269,35 @@ def test_a_needle_covariance_of_the_literal_target_weights_does_not_stop_the_tri
     curve = vip.run_experiment(learner, plant, n_episodes=300, batch_size=10, eval_every=50,
                                n_eval=20, seed=368933729)  # fmt: skip
     assert np.all(np.isfinite(curve.cost)) and curve.episodes[-1] == 300
+
+
+def test_the_barzilai_borwein_rule_needs_fewer_evaluations_on_an_ill_conditioned_quadratic():
+    """The reason "bb" exists: on curvatures spread over four decades, its first trial is
+    accepted more often than the doubled step, and it ends lower in the same 10 steps."""
+    rng = np.random.default_rng(5)
+    B, n = 8, 12
+    problem = _Quadratic(10.0 ** rng.uniform(-2, 2, size=(B, n)), rng.normal(size=(B, n)))
+    theta0 = rng.normal(size=(B, n))
+    out = {}
+    for rule in ("double", "bb"):
+        out[rule] = [
+            gradient_descent(
+                lambda th, b=b: (problem.value(th, b), problem.grad(th, b)),
+                lambda th, b=b: problem.value(th, b),
+                theta0[b],
+                n_iter=10,
+                line_search=rule,
+            )
+            for b in range(B)
+        ]
+    evals = {rule: sum(r.n_evals for r in runs) for rule, runs in out.items()}
+    assert evals["bb"] < evals["double"]
+    assert np.median([r.value for r in out["bb"]]) < np.median([r.value for r in out["double"]])
+
+
+def test_barzilai_borwein_falls_back_where_no_positive_curvature_was_seen():
+    s = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])
+    y = np.array([[2.0, 0.0], [-1.0, 0.0], [0.0, 0.0]])
+    t = barzilai_borwein(s, y, fallback=np.array([7.0, 7.0, 7.0]))
+    np.testing.assert_array_equal(t, [0.5, 7.0, 7.0])
+    assert barzilai_borwein(s[1], y[1], fallback=3.0) == 3.0

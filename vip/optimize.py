@@ -47,7 +47,8 @@ def gradient_descent(
     of arrays ``(low, high)``: trial points are projected into that box. Later line
     searches start from the last accepted step: ``line_search="double"`` tries twice it
     every time; ``"adaptive"`` tries twice it only if the last search accepted its first
-    trial, else the step itself (see :data:`LINE_SEARCHES`).
+    trial, else the step itself; ``"bb"`` tries the Barzilai-Borwein step of the last move
+    (see :data:`LINE_SEARCHES`).
     """
     check_line_search(line_search)
     f, g = fun(theta)
@@ -55,11 +56,14 @@ def gradient_descent(
     step = None
     grow = 2.0
     done = 0
+    moved = None  # (theta step, gradient change) of the last accepted move, for "bb"
     for _ in range(n_iter):
         g_inf = np.max(np.abs(g))
         if not np.isfinite(g_inf) or g_inf == 0.0:
             break
         t = first_step / g_inf if step is None else grow * step
+        if moved is not None:
+            t = barzilai_borwein(*moved, fallback=t)
         t_first = t
         g2 = float(g @ g)
         for _ in range(max_backtracks):
@@ -73,16 +77,19 @@ def gradient_descent(
             t *= shrink
         else:
             break  # no decrease along -g: theta is (numerically) stationary
+        theta_before, g_before = theta, g
         theta, step = trial, t
         if line_search == "adaptive":
             grow = 2.0 if t == t_first else 1.0
         f, g = fun(theta)
         n_evals += 1
         done += 1
+        if line_search == "bb":
+            moved = (theta - theta_before, g - g_before)
     return OptimizeResult(theta=theta, value=f, n_iter=done, n_evals=n_evals)
 
 
-LINE_SEARCHES = ("double", "adaptive")
+LINE_SEARCHES = ("double", "adaptive", "bb")
 """Where a line search starts (a decision; the paper says only "a line search").
 
 ``"double"``: at twice the last accepted step, the rule we started with. Measured on the
@@ -90,7 +97,32 @@ I-projections of the Cannon and the robots, that trial is rejected in almost eve
 iteration (about 2 objective evaluations per step, one of them wasted), so in practice the
 step stays where the first search put it. ``"adaptive"``: twice the last step only after a
 search that accepted its first trial, else the last step itself; the same steps where the
-doubled one would be rejected, at about 1.5 evaluations per iteration."""
+doubled one would be rejected, at about 1.5 evaluations per iteration. ``"bb"``: the
+Barzilai-Borwein step ``s^T y / y^T y`` of the last accepted move ``s`` (the change of
+``theta``) and ``y`` (the change of the gradient), a secant estimate of the inverse
+curvature along the path (Barzilai and Borwein 1988); where ``s^T y <= 0`` (no positive
+curvature seen) it falls back to the ``"double"`` trial. Still gradient descent with an
+Armijo backtracking line search, as Section 4.2 asks: only the first trial step differs.
+It is ours, not the paper's, and not the default (the stored reproduction ran "double");
+see ``benchmarks/bench_batch_policy.py --line-search bb`` and ``configs/cannon_fig3_bb.yaml``
+for its measured speed and learning."""
+
+
+def barzilai_borwein(s: np.ndarray, y: np.ndarray, fallback):
+    """The (short, "BB2") Barzilai-Borwein step ``s.y / y.y`` over the last axis (rows of a
+    batch), ``fallback`` where the curvature ``s.y`` is not positive and finite.
+
+    Measured on the Cannon and 2-link windows of ``benchmarks/bench_batch_policy.py``: the
+    long step ``s.s / s.y`` (BB1) is rejected by the Armijo test about as often as the
+    doubled step (no fewer evaluations); the short one needs about 12 and 16 evaluations
+    per I-projection of 10 iterations where "double" needs 20 and 23, and ends at a lower
+    KL (0.077 against 0.080 on the Cannon, 0.128 against 0.142 on the 2-link)."""
+    sy = np.einsum("...n,...n->...", s, y)
+    ss = np.einsum("...n,...n->...", s, s)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = sy / np.einsum("...n,...n->...", y, y)
+    good = np.isfinite(t) & (sy > 0.0) & (ss > 0.0)
+    return np.where(good, t, fallback) if np.ndim(good) else (float(t) if good else fallback)
 
 
 def check_line_search(line_search: str) -> None:
@@ -164,6 +196,9 @@ def gradient_descent_batch(
     step = np.full(B, np.nan)  # nan: no step accepted yet
     grow = np.full(B, 2.0)
     active = np.ones(B, dtype=bool)
+    bb = line_search == "bb"
+    moved = np.zeros(B, dtype=bool)  # "bb": a move (s, y) has been accepted
+    s_last, y_last = np.zeros_like(theta), np.zeros_like(theta)
     for _ in range(n_iter):
         g_inf = np.max(np.abs(g), axis=1)
         active &= np.isfinite(g_inf) & (g_inf > 0.0)
@@ -171,6 +206,9 @@ def gradient_descent_batch(
             break
         with np.errstate(divide="ignore", invalid="ignore"):
             t = np.where(np.isnan(step), first_step / g_inf, grow * step)
+        if bb:
+            t = np.where(moved, barzilai_borwein(s_last, y_last, fallback=t), t)
+            theta_start, g_start = theta.copy(), g.copy()
         first = np.ones(B, dtype=bool)
         g2 = np.einsum("bn,bn->b", g, g)
         pending = active.copy()
@@ -206,6 +244,9 @@ def gradient_descent_batch(
             g[acc] = g_new
             done[acc] += 1
             current.put(acc, joined)
+            if bb:
+                s_last[acc], y_last[acc] = theta[acc] - theta_start[acc], g_new - g_start[acc]
+                moved[acc] = True
     results = [
         OptimizeResult(
             theta=theta[b], value=float(f[b]), n_iter=int(done[b]), n_evals=int(n_evals[b])
