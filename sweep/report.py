@@ -47,6 +47,7 @@ def render(
         robots.figure_5a(ctx),
         robots.figure_5b(ctx),
         cannon.sweep_heatmaps(ctx),
+        cannon.line_search(ctx),
         robots.figure_6(ctx),
         robots.timing(ctx),
     ]

@@ -1,4 +1,5 @@
-"""The report's Cannon sections: Figures 1 and 2, Figure 3 (+ FD-PG), the 2x2, the sweep."""
+"""The report's Cannon sections: Figures 1 and 2, Figure 3 (+ FD-PG), the 2x2, the sweep,
+the line search."""
 
 from __future__ import annotations
 
@@ -279,4 +280,42 @@ def sweep_heatmaps(ctx: Context) -> str:
         "Sensitivity: the median over all other settings of the final median distance [m], "
         "per value of each hyperparameter, and the ratio of the worst to the best value:\n\n"
         + table(["hyperparameter", "median final distance per value", "worst / best"], sens)
+    )
+
+
+def line_search(ctx: Context) -> str:
+    """VIP-I with the default line search against "bb" (ours, see vip.optimize)."""
+    exp = ctx.exp("ls")
+    if exp is None:
+        return ctx.not_run("3 (line search)", "(not in the paper)", "ls")
+    found = {}
+    for p in exp.points:
+        x = line(f"line_search={p.param('line_search')}", [p], "distance")
+        if x is not None:
+            cpu = float(np.median(p.cpu_seconds)) if p.cpu_seconds else float("nan")
+            found[str(p.param("line_search"))] = (x, cpu)
+    if not found:
+        return ctx.not_run("3 (line search)", "(not in the paper)", "ls")
+    rows = [
+        [rule, x.final_text, f"{x.n_trials}/{x.of}", f"{num(cpu)} s", x.commit_text()]
+        for rule, (x, cpu) in sorted(found.items())
+    ]
+    verdict = "-"
+    if {"double", "bb"} <= found.keys():
+        (d, d_cpu), (b, b_cpu) = found["double"], found["bb"]
+        verdict = (
+            f"bb {num(b.final[0])} m vs double {num(d.final[0])} m; "
+            f"CPU per trial {num(d_cpu / b_cpu)}x less"
+        )
+    ctx.rows.append(
+        {"figure": "3 (line search)", "paper": "(not in the paper)", "ours": verdict, "check": "-"}
+    )
+    return (
+        f"## VIP-I's line search, ours (`{ctx.config('ls')}`)\n\n"
+        "The paper's optimiser is gradient descent with a line search, 10 iterations; the "
+        "rule for the first trial step is ours. `double` (the default, what every other "
+        "number here ran with) against `bb` (Barzilai-Borwein), on Figure 3's setting; "
+        "the two differ only in `line_search`. Final distance [m], median [25 %, 75 %]; "
+        "CPU seconds of the trial process, median over trials (shared machine):\n\n"
+        + table(["line_search", "final distance [m]", "trials", "CPU s / trial", "commit"], rows)
     )

@@ -40,6 +40,7 @@ class Point:
     commits: list[str]
     dirty: bool
     failed: int = 0
+    cpu_seconds: list[float] = field(default_factory=list)  # the trial process's CPU time
 
     @property
     def n_trials(self) -> int:
@@ -149,13 +150,15 @@ class StoreReader:
                 finished[index] = c
             elif c.info.status == "FAILED":
                 failed += 1
-        curves, seconds, commits, dirty = [], [], [], False
+        curves, seconds, cpu_seconds, commits, dirty = [], [], [], [], False
         indices = sorted(finished)
         for i in indices:
             run = finished[i]
             curves.append(self._curve(run))
             if "seconds" in run.data.metrics:
                 seconds.append(float(run.data.metrics["seconds"]))
+            if "cpu_seconds" in run.data.metrics:
+                cpu_seconds.append(float(run.data.metrics["cpu_seconds"]))
             commit = run.data.tags.get("vip.git_commit", "unknown")
             if commit not in commits:
                 commits.append(commit)
@@ -173,6 +176,7 @@ class StoreReader:
             commits=commits,
             dirty=dirty,
             failed=failed,
+            cpu_seconds=cpu_seconds,
         )
 
     def _curve(self, run) -> dict:

@@ -51,6 +51,18 @@ FIG4A = {
     },
 }
 
+LINE_SEARCH = {
+    "name": "cannon-line-search-smoke",
+    "seed": 0,
+    "trials": 2,
+    "plant": {"name": "cannon"},
+    "budget": {"episodes": 20, "batch_size": 10},
+    "evaluation": {"every": 10, "n_eval": 3},
+    "metric": "distance",
+    "learner": {"name": "vip-i", "hyper": {"L": 2}},
+    "sweep": {"line_search": ["double", "bb"]},
+}
+
 
 @pytest.fixture(scope="module")
 def store(ray_cluster, tmp_path_factory):
@@ -60,7 +72,7 @@ def store(ray_cluster, tmp_path_factory):
     if not ray.is_initialized():
         ray.init(address=ray_cluster.address, logging_level="ERROR", log_to_driver=False)
     root = tmp_path_factory.mktemp("store")
-    for data in (FIG3, FIG4A):
+    for data in (FIG3, FIG4A, LINE_SEARCH):
         path = root / f"{data['name']}.yaml"
         path.write_text(yaml.safe_dump(data))
         report = run_sweep(
@@ -256,3 +268,16 @@ def test_figures_1_and_2_go_through_the_store_into_the_report(store, tmp_path):
     assert "![figure2_nonconcave.png](reproduction/figure2_nonconcave.png)" in md
     assert (tmp_path / "docs" / "reproduction" / "figure1_bimodal.png").is_file()
     assert "| 0.5 |" in md  # the clamped s0 = 0.5 row of Figure 2's table
+
+
+def test_the_line_search_section_compares_both_rules_with_their_cpu_time(store, tmp_path):
+    md = render(store, tmp_path / "docs", smoke=True).read_text()
+    section = md.split("## VIP-I's line search")[1].split("\n## ")[0]
+    reader = StoreReader(store)
+    points = {p.param("line_search"): p for p in reader.experiment(LINE_SEARCH["name"]).points}
+    assert set(points) == {"double", "bb"}
+    for rule, p in points.items():
+        assert len(p.cpu_seconds) == 2 and all(c > 0 for c in p.cpu_seconds)
+        row = next(r for r in section.splitlines() if r.startswith(f"| {rule} |"))
+        assert "2/2" in row
+    assert "CPU per trial" in md  # the summary row compares the two
