@@ -1,12 +1,14 @@
 """Tasks for vip: the Cannon toy task and the Drake push-recovery robots.
 
-``plants.make(name, **options)`` builds a plant by name; see :mod:`plants.base` for the
-interface. The Drake plants are imported lazily so that the Cannon needs no Drake.
+``plants.make(name, **options)`` builds a plant by name, or a user's own plant class given
+as ``"module:Class"``; see :mod:`plants.base` for the interface. The Drake plants are
+imported lazily so that the Cannon needs no Drake.
 """
 
 from __future__ import annotations
 
 import importlib
+import inspect
 
 from plants.base import EvaluationResult, check_batch
 
@@ -23,13 +25,29 @@ def names() -> list[str]:
     return sorted(_REGISTRY)
 
 
+def plant_class(name: str):
+    """The class behind a registered name or a ``"module:Class"`` of the user's."""
+    if name not in _REGISTRY and ":" not in name:
+        raise ValueError(
+            f"unknown plant {name!r}; known plants: {', '.join(names())} "
+            "(or module:Class of your own)"
+        )
+    module_name, class_name = _REGISTRY.get(name, name).split(":", 1)
+    try:
+        return getattr(importlib.import_module(module_name), class_name)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f"plant {name!r} cannot be imported: {exc}") from None
+
+
 def make(name: str, **options):
-    """Build the plant called ``name`` with keyword ``options``."""
-    if name not in _REGISTRY:
-        raise ValueError(f"unknown plant {name!r}; known plants: {', '.join(names())}")
-    module_name, class_name = _REGISTRY[name].split(":")
-    cls = getattr(importlib.import_module(module_name), class_name)
-    return cls(**options)
+    """Build the plant called ``name`` (or ``"module:Class"``) with keyword ``options``."""
+    return plant_class(name)(**options)
 
 
-__all__ = ["EvaluationResult", "check_batch", "make", "names"]
+def defaults(name: str) -> dict:
+    """The plant's options with their default values (its constructor's keyword defaults)."""
+    params = inspect.signature(plant_class(name).__init__).parameters.values()
+    return {p.name: p.default for p in params if p.default is not inspect.Parameter.empty}
+
+
+__all__ = ["EvaluationResult", "check_batch", "defaults", "make", "names", "plant_class"]

@@ -14,6 +14,7 @@ import numpy as np
 import ray
 from ray.util.scheduling_strategies import PlacementGroupSchedulingStrategy
 
+import plants
 from plants.base import EvaluationResult
 
 
@@ -22,9 +23,7 @@ class PlantActor:
     """One plant instance living in its own worker process."""
 
     def __init__(self, name: str, options: dict):
-        from sweep.trial import make_plant
-
-        self.plant = make_plant(name, options)
+        self.plant = plants.make(name, **options)
 
     def evaluate(self, contexts, params):
         result = self.plant.evaluate(contexts, params)
@@ -38,9 +37,7 @@ class ActorPlant:
     def __init__(self, name: str, options: dict, n_actors: int, placement_group=None):
         if n_actors < 1:
             raise ValueError(f"n_actors must be >= 1, got {n_actors}")
-        from sweep.trial import make_plant
-
-        self.local = make_plant(name, options)  # cheap: Drake plants build lazily
+        self.local = plants.make(name, **options)  # cheap: Drake plants build lazily
         self.context_dim = self.local.context_dim
         self.param_dim = self.local.param_dim
         self.context_low = getattr(self.local, "context_low", None)

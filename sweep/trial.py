@@ -8,8 +8,6 @@ numbers), so sweep points are compared on the same situations.
 
 from __future__ import annotations
 
-import importlib
-import inspect
 import logging
 import os
 import socket
@@ -31,14 +29,6 @@ def trial_seeds(base_seed: int, index: int) -> dict[str, int]:
     return {"learner_seed": int(learner_seed), "env_seed": int(env_seed)}
 
 
-def make_plant(name: str, options: dict):
-    """A registered plant (``cannon``) or a user's own class given as ``module:Class``."""
-    if ":" in name:
-        module_name, class_name = name.split(":", 1)
-        return getattr(importlib.import_module(module_name), class_name)(**options)
-    return plants.make(name, **options)
-
-
 def build_plant(spec: dict, placement_group=None):
     """The trial's plant: local, or a proxy over simulator actors when ``actors`` > 0."""
     if spec.get("actors", 0) > 0:
@@ -50,7 +40,7 @@ def build_plant(spec: dict, placement_group=None):
             n_actors=spec["actors"],
             placement_group=placement_group,
         )
-    return make_plant(spec["plant"], spec["plant_options"])
+    return plants.make(spec["plant"], **spec["plant_options"])
 
 
 def plant_box(learner: str, plant, hyper: dict) -> dict:
@@ -60,7 +50,7 @@ def plant_box(learner: str, plant, hyper: dict) -> dict:
     the box the situations come from, not guess it from its first batch (with ``batch_size:
     1`` that is a single point). A box given in the config's ``hyper`` wins.
     """
-    accepted = inspect.signature(vip.learner_class(learner).__init__).parameters
+    accepted = vip.learner_parameters(learner)
     box = {}
     for key in ("context_low", "context_high"):
         if key in accepted and key not in hyper and getattr(plant, key, None) is not None:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import importlib
 
+from vip import params
 from vip.base import Learner
 from vip.experiment import LearningCurve, run_experiment
 
@@ -50,6 +51,25 @@ def learner_class(name: str):
     return getattr(importlib.import_module(module_name), class_name)
 
 
+def learner_parameters(name: str) -> dict:
+    """The declared hyperparameters of a learner name (``vip.params``), without the ones the
+    name fixes (``projection`` of ``vip-i``/``vip-m``)."""
+    fixed = _LEARNERS[name][1] if name in _LEARNERS else {}
+    return {k: p for k, p in learner_class(name).parameters.items() if k not in fixed}
+
+
+def resolve_hyper(name: str, hyper: dict) -> dict:
+    """``hyper`` with the declared defaults filled in: what a learner of that name runs with."""
+    return params.resolve(learner_parameters(name), hyper)
+
+
+def effective_hyper(name: str, hyper: dict, max_samples: int) -> dict:
+    """The resolved hyperparameters that can change a run of ``max_samples`` episodes."""
+    cls = learner_class(name)
+    values = {**params.resolve(learner_parameters(name), hyper), **_LEARNERS[name][1]}
+    return params.effective(cls.parameters, values, max_samples)
+
+
 def make_learner(name: str, *, context_dim: int, param_dim: int, seed: int | None = None, **hyper):
     """Build the learner called ``name``; hyperparameters go in as keyword arguments."""
     cls = learner_class(name)
@@ -65,6 +85,8 @@ __all__ = [
     "LearningCurve",
     "learner_class",
     "learner_names",
+    "learner_parameters",
     "make_learner",
+    "resolve_hyper",
     "run_experiment",
 ]

@@ -6,76 +6,90 @@ current Gaussian policy ``pi(w | s0)`` for one situation. Parameters live in ``[
 (Section 4: "each dimension of the parameter vector has been scaled to [0; 1]");
 contexts are in the plant's natural units.
 
-Hyperparameters are constructor arguments, checked in ``__init__`` and nothing else
-(scikit-learn's convention); state that depends on data is built lazily.
+Hyperparameters are keyword arguments declared once per class in ``parameters``
+(:mod:`vip.params`). As in scikit-learn, the constructor stores them unchanged;
+:meth:`Learner._build` checks them against the declaration, derives what is computed from
+them (kept in ``self._hp`` and private attributes) and sets up a fresh learning state. It
+runs when the learner is built and after :meth:`Learner.set_params`, so a bad value fails
+at once and ``get_params`` / ``clone`` give back exactly what the user passed.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from vip import params as hp
+from vip.checks import (  # noqa: F401 - re-exported for the learners
+    check_bool,
+    check_choice,
+    check_positive,
+    check_positive_int,
+    check_positive_vector,
+)
 from vip.gaussian import sample_gaussian
 from vip.history import History
 
-
-def check_positive_int(name: str, value, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def check_positive(name: str, value, allow_zero: bool = False, allow_inf: bool = False) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    ok = (value >= 0 if allow_zero else value > 0) and (allow_inf or np.isfinite(value))
-    if np.isnan(value) or not ok:
-        kind = "non-negative" if allow_zero else "positive"
-        raise ValueError(f"{name} must be a {kind} number, got {value!r}")
-    return value
-
-
-def check_positive_vector(name: str, value, size: int, allow_inf: bool = False) -> np.ndarray:
-    """A positive scalar (broadcast to ``size``) or ``size`` positive numbers."""
-    try:
-        arr = np.atleast_1d(np.asarray(value, dtype=float))
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number or {size} numbers, got {value!r}") from None
-    if arr.size == 1:
-        arr = np.full(size, arr[0])
-    ok = arr.shape == (size,) and np.all(arr > 0) and (allow_inf or np.all(np.isfinite(arr)))
-    if not ok or np.isnan(arr).any():
-        raise ValueError(
-            f"{name} must be a positive number or {size} positive numbers, got {value!r}"
-        )
-    return arr
-
-
-def check_bool(name: str, value) -> bool:
-    if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be True or False, got {value!r}")
-    return bool(value)
-
-
-def check_choice(name: str, value, choices) -> str:
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {sorted(choices)}, got {value!r}")
-    return value
+# variance of the uniform distribution on [0, 1]: the policy before there is anything to fit
+UNIFORM_VAR = 1.0 / 12.0
 
 
 class Learner:
-    """Base class: input checking and seeding shared by all learners."""
+    """Base class: declared hyperparameters, input checking and seeding shared by all learners."""
 
     name = "learner"
+    parameters: dict[str, hp.Param] = {}
 
-    def __init__(self, context_dim: int, param_dim: int, seed: int | None = None):
+    def __init__(self, context_dim: int, param_dim: int, seed: int | None = None, **hyper):
         self.context_dim = check_positive_int("context_dim", context_dim, minimum=0)
         self.param_dim = check_positive_int("param_dim", param_dim)
         if seed is not None:
             check_positive_int("seed", seed, minimum=0)
         self.seed = seed
+        hp.unknown(self.parameters, hyper, f"learner {self.name!r}")
+        for name, param in self.parameters.items():
+            setattr(self, name, hyper.get(name, param.default))
+        self._build()
+
+    # -- hyperparameters (scikit-learn's get_params / set_params / clone) -----------
+    @classmethod
+    def check_params(cls, values: dict) -> None:
+        """Constraints between hyperparameters (one value's own range is its ``Param``'s)."""
+
+    def get_params(self) -> dict:
+        """The hyperparameters as passed (defaults filled in), in declaration order."""
+        return {name: getattr(self, name) for name in self.parameters}
+
+    def set_params(self, **hyper) -> Learner:
+        """Change hyperparameters; the learner starts afresh (its seed, nothing learned)."""
+        hp.unknown(self.parameters, hyper, f"learner {self.name!r}")
+        old = self.get_params()
+        for name, value in hyper.items():
+            setattr(self, name, value)
+        try:
+            self._build()
+        except ValueError:
+            for name, value in old.items():
+                setattr(self, name, value)
+            raise
+        return self
+
+    def clone(self, **hyper) -> Learner:
+        """A new, unfitted learner of the same class, dimensions, seed and hyperparameters."""
+        return type(self)(
+            self.context_dim, self.param_dim, self.seed, **{**self.get_params(), **hyper}
+        )
+
+    def _build(self) -> None:
+        """Check the stored hyperparameters, derive their values, reset the learning state."""
+        dims = {"context_dim": self.context_dim, "param_dim": self.param_dim}
+        values = self.get_params()
+        self._hp = hp.validate_all(self.parameters, values, dims)
+        self.check_params(self._hp)
         self._rng = None
+        self._reset()
+
+    def _reset(self) -> None:
+        """Subclasses set up derived values and the state before any tell here."""
 
     @property
     def rng(self) -> np.random.Generator:
@@ -146,9 +160,6 @@ class Learner:
         return np.array([m for m, _ in pairs]), np.array([c for _, c in pairs])
 
 
-UNIFORM_VAR = 1.0 / 12.0  # variance of the uniform distribution on [0, 1]
-
-
 class HistoryLearner(Learner):
     """A learner that computes its policy for each situation from the last ``N`` samples.
 
@@ -159,16 +170,16 @@ class HistoryLearner(Learner):
     """
 
     min_samples = 2
+    # the history window; subclasses add their own to a copy of this
+    parameters = {"N": hp.Int(1000, "history window: the last N samples", window=True)}
 
-    def __init__(self, context_dim: int, param_dim: int, seed: int | None = None, N: int = 1000):
-        super().__init__(context_dim, param_dim, seed)
-        self.N = check_positive_int("N", N)
+    def _reset(self) -> None:
         self._history = None
 
     @property
     def history(self) -> History:
         if self._history is None:
-            self._history = History(self.context_dim, self.param_dim, self.N)
+            self._history = History(self.context_dim, self.param_dim, self._hp["N"])
         return self._history
 
     def _policy(self, s0, s, w, C) -> tuple[np.ndarray, np.ndarray]:

@@ -55,7 +55,8 @@ import math
 
 import numpy as np
 
-from vip.base import Learner, check_positive, check_positive_int
+from vip import params as hp
+from vip.base import Learner
 from vip.features import ContextFeatures, weighted_least_squares
 from vip.gaussian import safe_cholesky
 
@@ -93,34 +94,27 @@ class ContextualCMAES(Learner):
 
     name = "ccmaes"
 
-    def __init__(
-        self,
-        context_dim: int,
-        param_dim: int,
-        seed: int | None = None,
-        sigma0: float = 0.2,
-        n_samples_per_update: int | None = None,
-        features="quadratic",
-        baseline_features="quadratic",
-        ridge: float = 1e-6,
-    ):
-        super().__init__(context_dim, param_dim, seed)
-        self.sigma0 = check_positive("sigma0", sigma0)
-        self.features, self.baseline_features = features, baseline_features
-        self.phi = ContextFeatures(features, context_dim)
-        self.psi = ContextFeatures(baseline_features, context_dim)
+    parameters = {
+        "sigma0": hp.Real(0.2, "initial step size"),
+        "n_samples_per_update": hp.Int(
+            None, "population lambda (None: 16 * n_features)", minimum=2
+        ),
+        "features": hp.Features("quadratic", "context features of the mean"),
+        "baseline_features": hp.Features("quadratic", "context features of the baseline"),
+        "ridge": hp.Real(1e-6, "relative ridge of the fits", allow_zero=True),
+    }
+
+    def _reset(self) -> None:
+        self.phi = ContextFeatures(self._hp["features"], self.context_dim)
+        self.psi = ContextFeatures(self._hp["baseline_features"], self.context_dim)
         self.psi.dim()  # a callable is checked here, on a zero context
-        if n_samples_per_update is None:
-            n_samples_per_update = default_population(self.phi.dim())
-        self.n_samples_per_update = check_positive_int(
-            "n_samples_per_update", n_samples_per_update, minimum=2
-        )
-        self.ridge = check_positive("ridge", ridge, allow_zero=True)
+        if self._hp["n_samples_per_update"] is None:
+            self._hp["n_samples_per_update"] = default_population(self.phi.dim())
         self.A = None  # (n_features, param_dim); None: mean 0.5 everywhere
-        self.sigma = self.sigma0
-        self.C = np.eye(param_dim)
-        self.p_sigma = np.zeros(param_dim)
-        self.p_c = np.zeros(param_dim)
+        self.sigma = self._hp["sigma0"]
+        self.C = np.eye(self.param_dim)
+        self.p_sigma = np.zeros(self.param_dim)
+        self.p_c = np.zeros(self.param_dim)
         self.generation = 0
         self._buffer: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
 
@@ -156,7 +150,7 @@ class ContextualCMAES(Learner):
         if np.any((params < 0) | (params > 1)):
             raise ValueError("params must lie in [0, 1] (the scaled parameter box)")
         self._buffer.append((contexts, params, costs))
-        if sum(c.shape[0] for c, _, _ in self._buffer) >= self.n_samples_per_update:
+        if sum(c.shape[0] for c, _, _ in self._buffer) >= self._hp["n_samples_per_update"]:
             s, w, C = (np.concatenate(x) for x in zip(*self._buffer, strict=True))
             self._buffer = []
             self.update(s, w, C)
@@ -168,7 +162,7 @@ class ContextualCMAES(Learner):
         R = -np.where(finite, C, worst)
         self.psi.freeze(s)
         Psi = self.psi(s)
-        beta = weighted_least_squares(Psi, R, np.ones(R.size), self.ridge)
+        beta = weighted_least_squares(Psi, R, np.ones(R.size), self._hp["ridge"])
         adv = R - Psi @ beta
         # a failed episode ranks below every finite one
         return np.where(finite, adv, adv.min() - 1.0 - np.abs(adv).max())
@@ -186,7 +180,7 @@ class ContextualCMAES(Learner):
         self.phi.freeze(s)
         Phi = self.phi(s)
         old = self._means(s)
-        A = weighted_least_squares(Phi, w, d, self.ridge)
+        A = weighted_least_squares(Phi, w, d, self._hp["ridge"])
         if not np.all(np.isfinite(A)):
             log.warning("C-CMA-ES: the weighted mean fit is not finite; generation skipped")
             return

@@ -24,7 +24,8 @@ from __future__ import annotations
 import cma
 import numpy as np
 
-from vip.base import Learner, check_choice, check_positive, check_positive_int
+from vip import params as hp
+from vip.base import Learner
 
 
 class CMAES(Learner):
@@ -35,21 +36,14 @@ class CMAES(Learner):
 
     name = "cmaes"
 
-    def __init__(
-        self,
-        context_dim: int,
-        param_dim: int,
-        seed: int | None = None,
-        sigma0: float = 0.3,
-        popsize: int | None = None,
-        report: str = "mean",
-    ):
-        super().__init__(context_dim, param_dim, seed)
-        self.sigma0 = check_positive("sigma0", sigma0)
-        if popsize is not None:
-            popsize = check_positive_int("popsize", popsize, minimum=2)
-        self.popsize = popsize
-        self.report = check_choice("report", report, {"mean", "best"})
+    parameters = {
+        "sigma0": hp.Real(0.3, "initial step size"),
+        "popsize": hp.Int(None, "population (None: the first ask's batch)", minimum=2),
+        "report": hp.Choice("mean", ("mean", "best"), "policy() at the mean or the best so far"),
+    }
+
+    def _reset(self) -> None:
+        self._popsize = self._hp["popsize"]  # set from the first batch when None
         self._es = None
         self._queue: list[np.ndarray] = []  # drawn from the current distribution, not handed out
         self._out: list[np.ndarray] = []  # handed out, waiting for their cost
@@ -64,17 +58,19 @@ class CMAES(Learner):
     def _strategy(self, batch: int | None) -> cma.CMAEvolutionStrategy:
         """``cma``'s strategy, built on first use; ``batch`` sets an unset ``popsize``."""
         if self._es is None:
-            if self.popsize is None and batch is not None and batch >= 2:
-                self.popsize = batch
+            if self._popsize is None and batch is not None and batch >= 2:
+                self._popsize = batch
             options = {
                 "bounds": [0.0, 1.0],
                 # cma treats seed 0 as "seed from the clock"; keep runs reproducible
                 "seed": (0 if self.seed is None else self.seed) + 1,
                 "verbose": -9,
             }
-            if self.popsize is not None:
-                options["popsize"] = self.popsize
-            self._es = cma.CMAEvolutionStrategy(np.full(self.param_dim, 0.5), self.sigma0, options)
+            if self._popsize is not None:
+                options["popsize"] = self._popsize
+            self._es = cma.CMAEvolutionStrategy(
+                np.full(self.param_dim, 0.5), self._hp["sigma0"], options
+            )
         return self._es
 
     def ask(self, contexts) -> np.ndarray:
@@ -119,6 +115,6 @@ class CMAES(Learner):
         self._check_context(context)
         es = self.es
         cov = es.sigma**2 * es.C
-        if self.report == "best" and self._best[1] is not None:
+        if self._hp["report"] == "best" and self._best[1] is not None:
             return self._best[1].copy(), cov
         return np.clip(np.asarray(es.mean, dtype=float), 0.0, 1.0), cov

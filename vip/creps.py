@@ -58,7 +58,8 @@ import logging
 import numpy as np
 import scipy.optimize
 
-from vip.base import Learner, check_positive, check_positive_int
+from vip import params as hp
+from vip.base import Learner
 from vip.features import ContextFeatures, weighted_least_squares
 from vip.gaussian import safe_cholesky
 from vip.history import History
@@ -124,36 +125,23 @@ class CREPS(Learner):
 
     name = "creps"
 
-    def __init__(
-        self,
-        context_dim: int,
-        param_dim: int,
-        seed: int | None = None,
-        epsilon: float = 1.0,
-        initial_var: float = 0.03,
-        n_samples_per_update: int = 300,
-        train_freq: int = 50,
-        features="quadratic",
-        ridge: float = 1e-6,
-        min_eta: float = 1e-8,
-        min_var: float = 1e-10,
-    ):
-        super().__init__(context_dim, param_dim, seed)
-        self.epsilon = check_positive("epsilon", epsilon)
-        self.initial_var = check_positive("initial_var", initial_var)
-        self.n_samples_per_update = check_positive_int(
-            "n_samples_per_update", n_samples_per_update, minimum=2
-        )
-        self.train_freq = check_positive_int("train_freq", train_freq)
-        self.phi = ContextFeatures(features, context_dim)
+    parameters = {
+        "epsilon": hp.Real(1.0, "KL bound of an update"),
+        "initial_var": hp.Real(0.03, "policy variance before the first update"),
+        "n_samples_per_update": hp.Int(300, "window of the last samples", minimum=2, window=True),
+        "train_freq": hp.Int(50, "episodes between updates"),
+        "features": hp.Features("quadratic", "context features of the mean"),
+        "ridge": hp.Real(1e-6, "relative ridge of the mean fit", allow_zero=True),
+        "min_eta": hp.Real(1e-8, "floor of the dual's eta"),
+        "min_var": hp.Real(1e-10, "added to Sigma's diagonal", allow_zero=True),
+    }
+
+    def _reset(self) -> None:
+        self.phi = ContextFeatures(self._hp["features"], self.context_dim)
         self.phi.dim()  # a callable is checked here, on a zero context, not at the first update
-        self.features = features
-        self.ridge = check_positive("ridge", ridge, allow_zero=True)
-        self.min_eta = check_positive("min_eta", min_eta)
-        self.min_var = check_positive("min_var", min_var, allow_zero=True)
         self.A = None  # (n_features, param_dim); None: the initial policy N(0.5, initial_var I)
-        self.Sigma = np.eye(param_dim) * self.initial_var
-        self.history = History(context_dim, param_dim, self.n_samples_per_update)
+        self.Sigma = np.eye(self.param_dim) * self._hp["initial_var"]
+        self.history = History(self.context_dim, self.param_dim, self._hp["n_samples_per_update"])
         self.n_updates = 0
         self.last_update: dict = {}
 
@@ -187,7 +175,7 @@ class CREPS(Learner):
             raise ValueError("params must lie in [0, 1] (the scaled parameter box)")
         before = self.history.total
         self.history.add(contexts, params, costs)
-        if self.history.total // self.train_freq > before // self.train_freq:
+        if self.history.total // self._hp["train_freq"] > before // self._hp["train_freq"]:
             self.update()
 
     def update(self) -> None:
@@ -206,11 +194,11 @@ class CREPS(Learner):
         R = (R - R.mean()) / sd
         self.phi.freeze(s)
         Phi = self.phi(s)
-        d, eta, theta = solve_creps_dual(R, Phi, self.epsilon, self.min_eta)
-        A = weighted_least_squares(Phi, w, d, self.ridge)
+        d, eta, theta = solve_creps_dual(R, Phi, self._hp["epsilon"], self._hp["min_eta"])
+        A = weighted_least_squares(Phi, w, d, self._hp["ridge"])
         e = w - Phi @ A
         Sigma = (e * d[:, None]).T @ e / max(1.0 - float(d @ d), 1e-12)
-        Sigma = 0.5 * (Sigma + Sigma.T) + self.min_var * np.eye(self.param_dim)
+        Sigma = 0.5 * (Sigma + Sigma.T) + self._hp["min_var"] * np.eye(self.param_dim)
         if not np.all(np.isfinite(A)) or not np.all(np.isfinite(Sigma)):
             log.warning("C-REPS: the weighted fit is not finite; keeping the old policy")
             return

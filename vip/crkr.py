@@ -21,8 +21,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from vip.base import HistoryLearner, check_positive
-from vip.rwr import check_bandwidth
+from vip import params as hp
+from vip.base import HistoryLearner
 
 MAX_LOG_COST = 50.0
 
@@ -31,36 +31,29 @@ class CRKR(HistoryLearner):
     """CRKR; hyperparameters ``bandwidth``, ``lam``, ``temperature``, ``var_scale``, ``N``."""
 
     name = "crkr"
+    parameters = {
+        **HistoryLearner.parameters,
+        "bandwidth": hp.Vector(1.0, "context_dim", "situation kernel, natural units"),
+        "lam": hp.Real(1.0, "weight of the cost regulariser"),
+        "temperature": hp.Real(1.0, "c_i = exp((C_i - min C) / temperature)"),
+        "var_scale": hp.Real(0.1, "policy covariance = var_scale * sigma^2(s) * I"),
+    }
 
-    def __init__(
-        self,
-        context_dim: int,
-        param_dim: int,
-        seed: int | None = None,
-        bandwidth=1.0,
-        lam: float = 1.0,
-        temperature: float = 1.0,
-        var_scale: float = 0.1,
-        N: int = 1000,
-    ):
-        super().__init__(context_dim, param_dim, seed, N=N)
-        self.bandwidth = check_bandwidth(bandwidth, context_dim)
-        self.lam = check_positive("lam", lam)
-        self.temperature = check_positive("temperature", temperature)
-        self.var_scale = check_positive("var_scale", var_scale)
+    def _reset(self) -> None:
+        super()._reset()
         self._fitted = None
 
     def _kernel(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        d = (a[:, None, :] - b[None, :, :]) / self.bandwidth
+        d = (a[:, None, :] - b[None, :, :]) / self._hp["bandwidth"]
         return np.exp(-0.5 * np.sum(d * d, axis=2))
 
     def _fit(self, s, w, C):
         """Cholesky factor of ``K + lam C`` and ``(K + lam C)^-1 (W - 0.5)``: O(N^3)."""
         finite = np.isfinite(C)
         C_min = C[finite].min() if finite.any() else 0.0
-        log_c = np.where(finite, (C - C_min) / self.temperature, MAX_LOG_COST)
+        log_c = np.where(finite, (C - C_min) / self._hp["temperature"], MAX_LOG_COST)
         c = np.exp(np.minimum(log_c, MAX_LOG_COST))
-        A = self._kernel(s, s) + self.lam * np.diag(c)
+        A = self._kernel(s, s) + self._hp["lam"] * np.diag(c)
         L = np.linalg.cholesky(A)  # K is PSD and lam C positive diagonal: A is PD
         return L, scipy.linalg.cho_solve((L, True), w - 0.5)
 
@@ -68,9 +61,9 @@ class CRKR(HistoryLearner):
         # the fit depends on the window only: reuse it for every situation until a tell
         if self._fitted is None or self._fitted[0] != self.history.total:
             self._fitted = (self.history.total, *self._fit(s, w, C))
-        _, L, alpha = self._fitted
+        _, L, dual_coef = self._fitted
         k = self._kernel(s0[None, :], s)[0]
         beta = scipy.linalg.solve_triangular(L, k, lower=True)
-        mean = 0.5 + k @ alpha
-        var = max(1.0 + self.lam - float(beta @ beta), 1e-10)
-        return mean, self.var_scale * var * np.eye(self.param_dim)
+        mean = 0.5 + k @ dual_coef
+        var = max(1.0 + self._hp["lam"] - float(beta @ beta), 1e-10)
+        return mean, self._hp["var_scale"] * var * np.eye(self.param_dim)

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from vip.base import Learner, check_positive, check_positive_int
+from vip import params as hp
+from vip.base import UNIFORM_VAR, Learner
 
 
 class FiniteDifferencePG(Learner):
@@ -27,52 +28,34 @@ class FiniteDifferencePG(Learner):
 
     name = "fd-pg"
 
-    def __init__(
-        self,
-        context_dim: int,
-        param_dim: int,
-        seed: int | None = None,
-        n_centres: int = 3,
-        perturbation: float = 0.05,
-        step: float = 0.02,
-        batch: int | None = None,
-        ridge: float = 1e-6,
-        context_low=None,
-        context_high=None,
-    ):
-        super().__init__(context_dim, param_dim, seed)
-        self.n_centres = check_positive_int("n_centres", n_centres)
-        self.perturbation = check_positive("perturbation", perturbation)
-        self.step = check_positive("step", step)
-        self.ridge = check_positive("ridge", ridge, allow_zero=True)
-        n_features = self.n_centres**context_dim
-        n_unknown = n_features * (param_dim + 1)
-        self.batch = 2 * n_unknown if batch is None else check_positive_int("batch", batch, 2)
-        for name, box in (("context_low", context_low), ("context_high", context_high)):
-            if box is not None and np.shape(box) not in ((context_dim,), ()):
-                raise ValueError(f"{name} must have {context_dim} entries, got {box!r}")
-        self.context_low = (
-            None
-            if context_low is None
-            else np.broadcast_to(np.asarray(context_low, float), (context_dim,))
-        )
-        self.context_high = (
-            None
-            if context_high is None
-            else np.broadcast_to(np.asarray(context_high, float), (context_dim,))
-        )
+    parameters = {
+        "n_centres": hp.Int(3, "Gaussian centres per context dimension"),
+        "perturbation": hp.Real(0.05, "standard deviation of dTheta"),
+        "step": hp.Real(0.02, "length of the normalised gradient step"),
+        "batch": hp.Int(None, "episodes per gradient (None: twice the unknowns)", minimum=2),
+        "ridge": hp.Real(1e-6, "of the least-squares gradient fit", allow_zero=True),
+        "context_low": hp.Box("lower corner of the grid (None: from the first ask)"),
+        "context_high": hp.Box("upper corner of the grid (None: from the first ask)"),
+    }
+
+    def _reset(self) -> None:
+        if self._hp["batch"] is None:
+            n_unknown = self._hp["n_centres"] ** self.context_dim * (self.param_dim + 1)
+            self._hp["batch"] = 2 * n_unknown
         self._theta = None
         self._pending: list[np.ndarray] = []
         self._buffer: list[tuple[np.ndarray, np.ndarray, float]] = []
 
     # -- features ------------------------------------------------------------------
     def _grid(self, contexts: np.ndarray) -> None:
-        low = contexts.min(0) if self.context_low is None else self.context_low
-        high = contexts.max(0) if self.context_high is None else self.context_high
+        low = contexts.min(0) if self._hp["context_low"] is None else self._hp["context_low"]
+        high = contexts.max(0) if self._hp["context_high"] is None else self._hp["context_high"]
         high = np.where(high > low, high, low + 1.0)
-        axes = [np.linspace(lo, hi, self.n_centres) for lo, hi in zip(low, high, strict=True)]
+        axes = [
+            np.linspace(lo, hi, self._hp["n_centres"]) for lo, hi in zip(low, high, strict=True)
+        ]
         self._centres = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, len(axes))
-        spacing = (high - low) / max(self.n_centres - 1, 1)
+        spacing = (high - low) / max(self._hp["n_centres"] - 1, 1)
         self._width = np.where(spacing > 0, spacing, 1.0)
         self._theta = np.full((self.param_dim, self._centres.shape[0]), 0.5)
 
@@ -91,7 +74,7 @@ class FiniteDifferencePG(Learner):
         phi = self.features(contexts)
         params = np.empty((contexts.shape[0], self.param_dim))
         for i in range(contexts.shape[0]):
-            d_theta = self.perturbation * self.rng.standard_normal(self._theta.shape)
+            d_theta = self._hp["perturbation"] * self.rng.standard_normal(self._theta.shape)
             self._pending.append(d_theta)
             params[i] = (self._theta + d_theta) @ phi[i]
         return np.clip(params, 0.0, 1.0)
@@ -107,8 +90,11 @@ class FiniteDifferencePG(Learner):
         worst = finite.max() if finite.size else 0.0
         for d_theta, f, c in zip(perturbations, phi, costs, strict=True):
             self._buffer.append((d_theta.ravel(), f, float(c) if np.isfinite(c) else worst))
-        while len(self._buffer) >= self.batch:
-            chunk, self._buffer = self._buffer[: self.batch], self._buffer[self.batch :]
+        while len(self._buffer) >= self._hp["batch"]:
+            chunk, self._buffer = (
+                self._buffer[: self._hp["batch"]],
+                self._buffer[self._hp["batch"] :],
+            )
             self._update(chunk)
 
     def gradient(self, chunk) -> np.ndarray:
@@ -117,20 +103,20 @@ class FiniteDifferencePG(Learner):
         Phi = np.array([c[1] for c in chunk])
         y = np.array([c[2] for c in chunk])
         A = np.hstack([dT, Phi])
-        coef = np.linalg.solve(A.T @ A + self.ridge * np.eye(A.shape[1]), A.T @ y)
+        coef = np.linalg.solve(A.T @ A + self._hp["ridge"] * np.eye(A.shape[1]), A.T @ y)
         return coef[: dT.shape[1]]
 
     def _update(self, chunk) -> None:
         g = self.gradient(chunk)
         norm = np.linalg.norm(g)
         if norm > 0 and np.isfinite(norm):
-            self._theta = self._theta - self.step * (g / norm).reshape(self._theta.shape)
+            self._theta = self._theta - self._hp["step"] * (g / norm).reshape(self._theta.shape)
 
     def policy(self, context) -> tuple[np.ndarray, np.ndarray]:
         s0 = self._check_context(context)
         if self._theta is None:
-            return np.full(self.param_dim, 0.5), np.eye(self.param_dim) / 12.0
+            return np.full(self.param_dim, 0.5), np.eye(self.param_dim) * UNIFORM_VAR
         phi = self.features(s0[None])[0]
         mean = np.clip(self._theta @ phi, 0.0, 1.0)
-        cov = self.perturbation**2 * float(phi @ phi) * np.eye(self.param_dim)
+        cov = self._hp["perturbation"] ** 2 * float(phi @ phi) * np.eye(self.param_dim)
         return mean, cov

@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from vip.base import HistoryLearner, check_positive
+from vip import params as hp
+from vip.base import HistoryLearner
 
 
 def rwr_weights(s, C, s0, bandwidth, temperature) -> np.ndarray:
@@ -49,36 +50,14 @@ class RWR(HistoryLearner):
     """Locally weighted RWR; hyperparameters ``bandwidth``, ``temperature``, ``N``, ``min_var``."""
 
     name = "rwr"
-
-    def __init__(
-        self,
-        context_dim: int,
-        param_dim: int,
-        seed: int | None = None,
-        bandwidth=1.0,
-        temperature: float = 1.0,
-        N: int = 1000,
-        min_var: float = 1e-6,
-    ):
-        super().__init__(context_dim, param_dim, seed, N=N)
-        self.bandwidth = check_bandwidth(bandwidth, context_dim)
-        self.temperature = check_positive("temperature", temperature)
-        self.min_var = check_positive("min_var", min_var, allow_zero=True)
+    parameters = {
+        **HistoryLearner.parameters,
+        "bandwidth": hp.Vector(1.0, "context_dim", "state kernel, natural units"),
+        "temperature": hp.Real(1.0, "of the reward transformation exp(-C / temperature)"),
+        "min_var": hp.Real(1e-6, "added to the policy covariance", allow_zero=True),
+    }
 
     def _policy(self, s0, s, w, C):
-        u = rwr_weights(s, C, s0, self.bandwidth, self.temperature)
+        u = rwr_weights(s, C, s0, self._hp["bandwidth"], self._hp["temperature"])
         mean, cov = weighted_linear_regression(s, w, u, s0)
-        return mean, cov + self.min_var * np.eye(self.param_dim)
-
-
-def check_bandwidth(bandwidth, context_dim: int) -> np.ndarray:
-    """A positive scalar or one positive value per context dimension."""
-    b = np.atleast_1d(np.asarray(bandwidth, dtype=float))
-    if b.size == 1:
-        b = np.full(context_dim, b[0])
-    if b.shape != (context_dim,) or not np.all(np.isfinite(b) & (b > 0)):
-        raise ValueError(
-            f"bandwidth must be a positive number or {context_dim} positive numbers, "
-            f"got {bandwidth!r}"
-        )
-    return b
+        return mean, cov + self._hp["min_var"] * np.eye(self.param_dim)

@@ -72,15 +72,8 @@ import logging
 import numpy as np
 
 from vip import i_projection as ip
-from vip.base import (
-    UNIFORM_VAR,
-    HistoryLearner,
-    check_bool,
-    check_choice,
-    check_positive,
-    check_positive_int,
-    check_positive_vector,
-)
+from vip import params as hp
+from vip.base import UNIFORM_VAR, HistoryLearner
 from vip.batch_policy import vip_policies
 from vip.gaussian import LOG_2PI, condition, positive_definite, weighted_moments
 from vip.optimize import LINE_SEARCHES, OPTIMIZERS
@@ -253,74 +246,67 @@ class VIP(HistoryLearner):
     """
 
     name = "vip"
+    parameters = {
+        **HistoryLearner.parameters,
+        "projection": hp.Choice("I", ("I", "M"), "I- or M-projection (vip-i / vip-m)"),
+        "n_act": hp.Real(5, "effective number of activations (Section 4.3)"),
+        "P_z": hp.Real(
+            10.0,
+            "penalty -P_z for log p_R where p_R ~ 0 (Section 4.2)",
+            only_if=("projection", "I"),
+        ),
+        "L": hp.Int(10, "iterations of Algorithm 1"),
+        "learn_sigma": hp.Bool(
+            True, "VIP-full (True) or VIP-diag with sigma^2 fixed", only_if=("projection", "I")
+        ),
+        "optimizer": hp.Choice(
+            "gd", sorted(OPTIMIZERS), "the paper's gd or L-BFGS", only_if=("projection", "I")
+        ),
+        "n_opt_iter": hp.Int(
+            None,
+            "optimiser iterations (None: 10 for gd, 50 for lbfgs)",
+            only_if=("projection", "I"),
+        ),
+        "init_state_var": hp.Vector(1.0, "context_dim", "Sigma_0 on the state", allow_inf=True),
+        "init_action_var": hp.Vector(1.0, "param_dim", "Sigma_0 on the action", allow_inf=True),
+        "prior_state_var": hp.Real(1e-6, "mean prior S_0 on the state"),
+        "prior_action_var": hp.Real(1e6, "mean prior S_0 on the action"),
+        "c_init": hp.Real(0.1, "start of the C_0 coefficients c_j", only_if=("projection", "I")),
+        "use_baseline": hp.Bool(True, "subtract the cost model's V(s)"),
+        "use_rho": hp.Bool(True, "divide by the cost model's rho"),
+        "min_var": hp.Real(
+            1e-8, "added to the M-projection's Sigma", allow_zero=True, only_if=("projection", "M")
+        ),
+        "target_weights": hp.Choice(
+            None, ("model", "v"), "what weights the next target (None: model for I, v for M)"
+        ),
+        "warm_start": hp.Choice(
+            "target", ("target", "weights"), "start of the v_i", only_if=("projection", "I")
+        ),
+        "line_search": hp.Choice(
+            "double", sorted(LINE_SEARCHES), "gd's line search", only_if=("projection", "I")
+        ),
+    }
 
-    def __init__(
-        self,
-        context_dim: int,
-        param_dim: int,
-        seed: int | None = None,
-        projection: str = "I",
-        n_act: float = 5,
-        P_z: float = 10.0,
-        N: int = 1000,
-        L: int = 10,
-        learn_sigma: bool = True,
-        optimizer: str = "gd",
-        n_opt_iter: int | None = None,
-        init_state_var=1.0,
-        init_action_var=1.0,
-        prior_state_var: float = 1e-6,
-        prior_action_var: float = 1e6,
-        c_init: float = 0.1,
-        use_baseline: bool = True,
-        use_rho: bool = True,
-        min_var: float = 1e-8,
-        target_weights: str | None = None,
-        warm_start: str = "target",
-        line_search: str = "double",
-    ):
-        super().__init__(context_dim, param_dim, seed, N=N)
-        self.projection = check_choice("projection", projection, {"I", "M"})
-        self.n_act = check_positive("n_act", n_act)
-        if self.N < self.n_act:
-            raise ValueError(f"N (history window) must be >= n_act, got N={N}, n_act={n_act}")
-        self.P_z = check_positive("P_z", P_z)
-        self.L = check_positive_int("L", L)
-        self.learn_sigma = check_bool("learn_sigma", learn_sigma)
-        self.optimizer = check_choice("optimizer", optimizer, set(OPTIMIZERS))
-        if n_opt_iter is None:
-            n_opt_iter = 10 if optimizer == "gd" else 50
-        self.n_opt_iter = check_positive_int("n_opt_iter", n_opt_iter)
-        self.init_state_var = check_positive_vector(
-            "init_state_var", init_state_var, context_dim, allow_inf=True
-        )
-        self.init_action_var = check_positive_vector(
-            "init_action_var", init_action_var, param_dim, allow_inf=True
-        )
-        self.prior_state_var = check_positive("prior_state_var", prior_state_var)
-        self.prior_action_var = check_positive("prior_action_var", prior_action_var)
-        self.c_init = check_positive("c_init", c_init)
-        self.use_baseline = check_bool("use_baseline", use_baseline)
-        self.use_rho = check_bool("use_rho", use_rho)
-        self.min_var = check_positive("min_var", min_var, allow_zero=True)
-        if target_weights is not None:
-            check_choice("target_weights", target_weights, {"model", "v"})
-        self.target_weights = target_weights
-        self.warm_start = check_choice("warm_start", warm_start, {"weights", "target"})
-        self.line_search = check_choice("line_search", line_search, set(LINE_SEARCHES))
-        self.min_samples = max(2, int(np.ceil(self.n_act)))
+    @classmethod
+    def check_params(cls, values: dict) -> None:
+        if values["N"] < values["n_act"]:
+            raise hp.ParamError(
+                "N",
+                values["N"],
+                f"N (history window) must be >= n_act, got N={values['N']}, "
+                f"n_act={values['n_act']}",
+            )
+
+    def _reset(self) -> None:
+        super()._reset()
+        if self._hp["n_opt_iter"] is None:
+            self._hp["n_opt_iter"] = 10 if self._hp["optimizer"] == "gd" else 50
+        self.min_samples = max(2, int(np.ceil(self._hp["n_act"])))
         self.last_policy: PolicyResult | None = None
 
     def _options(self) -> dict:
-        return dict(
-            projection=self.projection, n_act=self.n_act, P_z=self.P_z, L=self.L,
-            learn_sigma=self.learn_sigma, optimizer=self.optimizer, n_opt_iter=self.n_opt_iter,
-            init_state_var=self.init_state_var, init_action_var=self.init_action_var,
-            prior_state_var=self.prior_state_var, prior_action_var=self.prior_action_var,
-            c_init=self.c_init, use_baseline=self.use_baseline, use_rho=self.use_rho,
-            min_var=self.min_var, target_weights=self.target_weights,
-            warm_start=self.warm_start, line_search=self.line_search,
-        )  # fmt: skip
+        return {name: self._hp[name] for name in self.parameters if name != "N"}
 
     def _policy(self, s0, s, w, C) -> tuple[np.ndarray, np.ndarray]:
         centre, scale = standardise(s)
@@ -333,7 +319,7 @@ class VIP(HistoryLearner):
 
         L-BFGS has no batched form: there the situations are computed one by one.
         """
-        if self.projection == "I" and self.optimizer != "gd":
+        if self._hp["projection"] == "I" and self._hp["optimizer"] != "gd":
             return super()._policies(S0, s, w, C)
         centre, scale = standardise(s)
         results = vip_policies((s - centre) / scale, w, C, (S0 - centre) / scale, **self._options())

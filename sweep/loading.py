@@ -1,0 +1,91 @@
+"""Sweep configs, step 1: the YAML file and the ``--set`` overrides, as a raw mapping.
+
+``load(path, overrides)`` is the whole pipeline: this module reads, :mod:`sweep.schema`
+checks every key and value, :mod:`sweep.expansion` crosses variants and grids into sweep
+points and builds every plant and learner once (the dry run).
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+from pathlib import Path
+
+import yaml
+
+from sweep.schema import Config, ConfigError
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that reads ``1e5`` as a float (YAML 1.1 needs ``1.0e+5``), as users expect."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list("-+0123456789."),
+)
+
+
+def parse_value(text: str):
+    """A ``--set`` value, read as YAML (``3``, ``1e5``, ``[5, 10]``, ``true``, ``vip-m``)."""
+    return yaml.load(text, Loader=_Loader)
+
+
+def apply_overrides(raw: dict, overrides: list[str], path) -> dict:
+    """Apply ``key.sub=value`` overrides from the command line to the raw YAML mapping."""
+    raw = copy.deepcopy(raw)
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(path, item, item, "--set expects key=value")
+        key, text = item.split("=", 1)
+        parts = key.strip().split(".")
+        node = raw
+        for part in parts[:-1]:
+            if part == "sweep" and node is raw:
+                node = node.setdefault("sweep", {})
+                # sweep keys may contain dots (plant.x): the rest of the path is one key
+                rest = ".".join(parts[1:])
+                node[rest] = parse_value(text)
+                break
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ConfigError(path, key, text, f"'{part}' is not a mapping")
+        else:
+            node[parts[-1]] = parse_value(text)
+    return raw
+
+
+def read(path) -> dict:
+    """The file's YAML mapping; a missing, empty or non-mapping file is a ConfigError."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ConfigError(path, "<file>", str(path), "no such file") from None
+    except IsADirectoryError:
+        raise ConfigError(path, "<file>", str(path), "is a directory, not a config") from None
+    try:
+        raw = yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as exc:
+        raise ConfigError(path, "<file>", str(path), f"not valid YAML: {exc}") from None
+    if raw is None:
+        raise ConfigError(path, "<file>", str(path), "the file is empty (or only comments)")
+    if not isinstance(raw, dict):
+        raise ConfigError(path, "<top level>", raw, "a config must be a mapping")
+    return raw
+
+
+def load(path, overrides: list[str] | None = None, dry_run: bool = True) -> Config:
+    """Read, override, validate and expand a config; construct every learner once (dry run)."""
+    from sweep.expansion import validate
+
+    raw = apply_overrides(read(path), overrides or [], path)
+    return validate(raw, Path(path), dry_run=dry_run)
