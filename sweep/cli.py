@@ -93,7 +93,12 @@ def cli():
     "--output-dir", default=None, help="Where the PNG and CSV go (default: STORE/outputs)."
 )
 @click.option("--progress/--no-progress", default=True)
-def run(config_path, overrides, ray_address, tracking_uri, store, workers, output_dir, progress):
+@click.option("--reuse-stale", is_flag=True, help="Keep trials stored by other code/settings.")
+@click.option("--rerun-stale", is_flag=True, help="Delete such trials and run them again.")
+def run(
+    config_path, overrides, ray_address, tracking_uri, store, workers, output_dir, progress,
+    reuse_stale, rerun_stale,
+):  # fmt: skip
     """Run every (sweep point, seed) trial of CONFIG that MLflow does not hold yet."""
     from sweep import config as config_mod
 
@@ -105,7 +110,11 @@ def run(config_path, overrides, ray_address, tracking_uri, store, workers, outpu
     if workers is not None and workers < 1:
         click.echo(f"vip-sweep: --workers must be >= 1, got {workers}", err=True)
         sys.exit(2)
+    if reuse_stale and rerun_stale:
+        click.echo("vip-sweep: --reuse-stale and --rerun-stale exclude each other", err=True)
+        sys.exit(2)
     from sweep.runner import run_sweep
+    from sweep.stale import StaleError
 
     store_dir = _store_dir(store)
     uri = _tracking_uri(tracking_uri, store)
@@ -122,7 +131,11 @@ def run(config_path, overrides, ray_address, tracking_uri, store, workers, outpu
             workers=workers,
             echo=lambda m: click.echo(m, err=True),
             show_progress=progress,
+            stale="reuse" if reuse_stale else "rerun" if rerun_stale else "refuse",
         )
+    except StaleError as exc:
+        click.echo(f"vip-sweep: {exc}", err=True)
+        sys.exit(2)
     except KeyboardInterrupt:
         sys.exit(130)
     click.echo(format_rows(report.rows, "table", config.metric))

@@ -23,6 +23,7 @@ import ray
 from mlflow.tracking import MlflowClient
 
 from sweep import local_ray, tracking
+from sweep import stale as stale_trials
 from sweep.checkpoint import TrialCheckpoints
 from sweep.config import Config, Point
 from sweep.progress import Progress
@@ -118,6 +119,7 @@ def run_sweep(
     workers: int | None = None,
     echo=_echo_default,
     show_progress: bool = True,
+    stale: str = "refuse",
 ) -> Report:
     # what the local Ray of an earlier, killed run left behind (its driver is gone)
     local_ray.cleanup_dead_sessions(echo)
@@ -128,6 +130,8 @@ def run_sweep(
         artifact_root=artifact_root,
         tags={"vip.config": config.path, "vip.description": config.description},
     )
+    # trials stored under other code or resolved settings (sweep.stale): refuse, reuse, rerun
+    stale_trials.check(client, exp_id, config, stale, echo)
     states, jobs, skipped = _plan(client, exp_id, config)
     total = len(config.points) * config.trials
     echo(

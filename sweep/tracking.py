@@ -33,6 +33,9 @@ from mlflow.entities import Metric, Param, RunTag, ViewType
 from mlflow.tracking import MlflowClient
 from mlflow.utils.validation import MAX_METRICS_PER_BATCH, MAX_PARAMS_TAGS_PER_BATCH
 
+from sweep.code_version import TAG as CODE_TAG
+from sweep.code_version import code_version
+
 ROLE = "vip.role"
 POINT_KEY = "vip.point_key"
 TRIAL_KEY = "vip.trial_key"
@@ -55,6 +58,7 @@ def provenance_tags() -> dict[str, str]:
             tags[f"vip.version.{dist}"] = "not installed"
     root = Path(__file__).resolve().parent.parent
     tags["vip.git_commit"] = _git(root, "rev-parse", "HEAD") or "none (no commit)"
+    tags[CODE_TAG] = code_version()  # what resume compares (sweep.stale)
     status = _git(root, "status", "--porcelain", "--untracked-files=no")
     tags["vip.git_dirty"] = "unknown" if status is None else str(bool(status.strip())).lower()
     return tags

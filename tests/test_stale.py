@@ -1,0 +1,183 @@
+"""Resume keys from the resolved settings; stale trials refused, reused or rerun (issue 10.1).
+
+Real sweeps on the session's Ray and a real SQLite store. "Other code" is made by
+re-tagging stored trials with another code version, "an older store" by giving them the
+key older stores used (the config's written settings only) and no code version.
+"""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+from mlflow.tracking import MlflowClient
+
+from sweep import config as cfg
+from sweep import stale, tracking
+from sweep.code_version import TAG as CODE_TAG
+from sweep.code_version import code_version
+from sweep.runner import run_sweep
+from tests.conftest import ROOT, run_cli
+
+BASE = {
+    "name": "stale",
+    "seed": 1,
+    "trials": 2,
+    "plant": {"name": "cannon"},
+    "budget": {"episodes": 20, "batch_size": 10},
+    "evaluation": {"every": 10, "n_eval": 3},
+    "learner": {"name": "vip-m", "hyper": {"n_act": 3, "L": 2}},
+}
+
+
+def load(tmp_path, **hyper):
+    data = yaml.safe_load(yaml.safe_dump(BASE))
+    data["learner"]["hyper"].update(hyper)
+    path = tmp_path / "stale.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return cfg.load(path)
+
+
+def sweep(config, tmp_path, **kw):
+    uri = tracking.default_tracking_uri(tmp_path)
+    report = run_sweep(
+        config,
+        tracking_uri=uri,
+        artifact_root=tmp_path / "mlruns",
+        output_dir=tmp_path / "outputs",
+        store_dir=tmp_path,
+        echo=lambda m: None,
+        show_progress=False,
+        **kw,
+    )
+    return report, MlflowClient(uri)
+
+
+def finished(client, exp_id):
+    return tracking.search(
+        client, [exp_id], "tags.`vip.role` = 'trial' and attributes.status = 'FINISHED'"
+    )
+
+
+def test_the_key_is_the_resolved_settings(tmp_path):
+    config = load(tmp_path)
+    point = config.points[0]
+    assert point.resolved()["hyper"]["warm_start"] == "target"  # defaults filled in
+    assert point.resolved()["plant_options"]["max_wind"] == 1.0
+    explicit = load(tmp_path, warm_start="target", N=1000)  # the defaults, written out
+    assert explicit.point_key(explicit.points[0]) == config.point_key(point)
+    assert explicit.written_key(explicit.points[0]) != config.written_key(point)
+    other = load(tmp_path, min_var=1e-6)
+    assert other.point_key(other.points[0]) != config.point_key(point)
+    # checkpointing does not change a result, so it is not in the key
+    path = tmp_path / "ck.yaml"
+    data = yaml.safe_load(yaml.safe_dump(BASE))
+    data["budget"]["checkpoint_every"] = 10
+    path.write_text(yaml.safe_dump(data))
+    ck = cfg.load(path)
+    assert ck.point_key(ck.points[0]) == config.point_key(point)
+
+
+def test_a_config_round_trips_through_the_learner_it_builds(tmp_path):
+    import vip
+
+    config = load(tmp_path, warm_start="weights")
+    point = config.points[0]
+    learner = vip.make_learner(point.learner, context_dim=2, param_dim=2, **point.hyper)
+    params = {k: v for k, v in learner.get_params().items() if k != "projection"}
+    assert params == point.resolved()["hyper"]
+
+
+def test_code_version_ignores_docstrings_and_comments_only(tmp_path):
+    for name in ("vip", "plants", "sweep"):
+        (tmp_path / name).mkdir()
+    (tmp_path / "vip" / "a.py").write_text('"""doc"""\nX = 1  # why\n')
+    (tmp_path / "sweep" / "trial.py").write_text("def f():\n    return 1\n")
+    first = code_version.__wrapped__(tmp_path)
+    (tmp_path / "vip" / "a.py").write_text('"""other doc"""\n\nX = 1  # other why\n')
+    assert code_version.__wrapped__(tmp_path) == first
+    (tmp_path / "vip" / "a.py").write_text('"""doc"""\nX = 2\n')
+    assert code_version.__wrapped__(tmp_path) != first
+
+
+def test_other_code_is_refused_then_reused(tmp_path, ray_client):
+    config = load(tmp_path)
+    report, client = sweep(config, tmp_path)
+    assert report.ran == 2
+    for run in finished(client, report.experiment_id):
+        assert run.data.tags[CODE_TAG] == code_version()
+        client.set_tag(run.info.run_id, CODE_TAG, "0123456789abcdef")
+    with pytest.raises(stale.StaleError) as info:
+        sweep(config, tmp_path)
+    message = str(info.value)
+    assert "'vip-m' (2 finished trials)" in message and "code version 0123456789abcdef" in message
+    assert "--reuse-stale" in message and "--rerun-stale" in message
+    report, client = sweep(config, tmp_path, stale="reuse")
+    assert report.ran == 0 and report.skipped == 2
+    for run in finished(client, report.experiment_id):
+        assert run.data.tags[CODE_TAG] == code_version()
+        assert "0123456789abcdef" in run.data.tags[stale.REUSED]
+    assert sweep(config, tmp_path)[0].ran == 0  # and it stays reused
+
+
+def test_a_changed_setting_is_named_and_rerun(tmp_path, ray_client):
+    report, client = sweep(load(tmp_path), tmp_path)
+    changed = load(tmp_path, min_var=1e-6)  # as a changed default would
+    with pytest.raises(stale.StaleError, match="min_var: stored 1e-08, now 1e-06"):
+        sweep(changed, tmp_path)
+    report, client = sweep(changed, tmp_path, stale="rerun")
+    assert report.ran == 2
+    runs = finished(client, report.experiment_id)
+    assert len(runs) == 2
+    assert {r.data.tags[tracking.POINT_KEY] for r in runs} == {changed.point_key(changed.points[0])}
+
+
+def test_an_older_store_is_refused_and_migrated_with_reuse_stale(tmp_path, ray_client):
+    config = load(tmp_path)
+    report, client = sweep(config, tmp_path)
+    old_key = config.written_key(config.points[0])
+    runs = tracking.search(client, [report.experiment_id], "tags.`vip.role` != ''")
+    for run in runs:  # as stores written before resolved keys look
+        client.set_tag(run.info.run_id, tracking.POINT_KEY, old_key)
+        client.delete_tag(run.info.run_id, CODE_TAG)
+        if run.data.tags[tracking.ROLE] == "trial":
+            index = int(run.data.tags["vip.trial"])
+            client.set_tag(run.info.run_id, tracking.TRIAL_KEY, f"{old_key}-{index:04d}")
+    with pytest.raises(stale.StaleError, match="older format.*code version not recorded"):
+        sweep(config, tmp_path)
+    report, client = sweep(config, tmp_path, stale="reuse")
+    assert report.ran == 0 and report.skipped == 2
+
+
+def test_cli_refuses_stale_trials_with_exit_2_and_takes_the_flags(tmp_path):
+    path = tmp_path / "stale.yaml"
+    path.write_text(yaml.safe_dump(BASE))
+    out = run_cli(["run", str(path), "--no-progress"], tmp_path)
+    assert out.returncode == 0, out.stderr
+    client = MlflowClient(tracking.default_tracking_uri(tmp_path))
+    exp = client.get_experiment_by_name("stale")
+    for run in finished(client, exp.experiment_id):
+        client.set_tag(run.info.run_id, CODE_TAG, "feedfeedfeedfeed")
+    out = run_cli(["run", str(path), "--no-progress"], tmp_path)
+    assert out.returncode == 2 and "code version feedfeedfeedfeed" in out.stderr, out.stderr
+    out = run_cli(["run", str(path), "--reuse-stale", "--rerun-stale"], tmp_path)
+    assert out.returncode == 2 and "exclude each other" in out.stderr
+    out = run_cli(["run", str(path), "--no-progress", "--reuse-stale"], tmp_path)
+    assert out.returncode == 0 and "2 stale trials reused" in out.stderr, out.stderr
+    assert "2 already finished in MLflow, running 0" in out.stderr
+
+
+def test_the_shipped_store_needs_reuse_stale_once(tmp_path):
+    """The committed results/ store predates resolved keys: refused, then reused as is."""
+    import shutil
+
+    store = tmp_path / "results"
+    shutil.copytree(ROOT / "results", store)
+    assert run_cli(["relocate", "--store", str(store)], tmp_path).returncode == 0
+    config = ROOT / "configs" / "cannon_target_weights.yaml"
+    out = run_cli(["run", str(config), "--store", str(store), "--no-progress"], tmp_path)
+    assert out.returncode == 2 and "older format" in out.stderr, out.stderr
+    out = run_cli(
+        ["run", str(config), "--store", str(store), "--no-progress", "--reuse-stale"], tmp_path
+    )
+    assert out.returncode == 0, out.stderr
+    assert "80 already finished in MLflow, running 0" in out.stderr, out.stderr
