@@ -53,11 +53,8 @@ SPEC = load_spec(
     plan_range=PLAN_RANGE,
 )
 # Centre of mass of each body in its own frame (the URDF's inertial origins).
-PUSH_POINTS = (
-    ("shank", (0.0, 0.0, 0.2441)),
-    ("thigh", (0.0, 0.0, 0.2431)),
-    ("trunk", (0.0, 0.0, 0.3326)),
-    ("arms", (0.0, 0.0, -0.3079)),
+PUSH_POINTS = tuple(
+    (body, (0.0, 0.0, float(z))) for body, z in zip(SPEC.bodies, SPEC.com, strict=True)
 )
 
 

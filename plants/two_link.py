@@ -42,7 +42,8 @@ SPEC = load_spec(
     kd_range=[(10.0, 1000.0), (2.0, 100.0)],
     plan_range=PLAN_RANGE,
 )
-PUSH_BODY, PUSH_POINT = "trunk", (0.0, 0.0, 0.504)  # the shoulder, in the trunk's frame
+# the shoulder, the top of the trunk segment, in the trunk's frame (from the model file)
+PUSH_BODY, PUSH_POINT = "trunk", (0.0, 0.0, SPEC.segment_end("trunk"))
 
 
 class TwoLinkPushRecovery(PushRecoveryPlant):

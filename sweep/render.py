@@ -22,20 +22,7 @@ from pathlib import Path
 import numpy as np
 
 import plants
-from plants.push_recovery import EpisodeSimulator, episode_cost, pd_matrix, plan_trajectory
-
-# Drawn segments per robot: (body, proximal point, distal point) in the body's frame [m].
-SEGMENTS = {
-    "two_link": [("legs", 0.0, 0.8593), ("trunk", 0.0, 0.504)],
-    "four_link": [
-        ("shank", 0.0, 0.4305),
-        ("thigh", 0.0, 0.4288),
-        ("trunk", 0.0, 0.504),
-        ("arms", 0.0, -0.581),
-    ],
-}
-HEAD = ("trunk", 0.7225, 0.1)  # body, height of the centre, radius
-ANKLE_HEIGHT = 0.0683
+from plants.push_recovery import EpisodeSimulator, episode_cost
 
 
 def load_params(spec: str, plant, seed: int) -> np.ndarray | None:
@@ -56,17 +43,14 @@ def load_params(spec: str, plant, seed: int) -> np.ndarray | None:
 
 
 def simulate(plant, context: np.ndarray, params: np.ndarray | None, meshcat):
-    """Run the episode on a visualised copy of the plant's diagram; returns the rollout."""
+    """Run the episode on a visualised copy of the plant's diagram; returns the rollout.
+
+    The start state and the controller (the plan, or the LQR for ``params=None``) are the
+    plant's own (:meth:`plants.push_recovery.PushRecoveryPlant.controller`).
+    """
     sim = EpisodeSimulator(plant.spec, plant.dt, plant.effort_dt, meshcat=meshcat)
-    q0 = np.zeros(plant.spec.n)
-    v0 = sim.impulse_velocity(q0, plant.pushes(context))
-    if params is None:
-        K = plant.lqr_gain()
-        D, trajectory = np.hstack([-K, np.zeros_like(K)]), None
-    else:
-        plants.check_batch(context[None], params[None], plant.context_dim, plant.param_dim)
-        plan = plant.decode(params)
-        D, trajectory = pd_matrix(plan.kp, plan.kd), plan_trajectory(plan)
+    q0, v0 = plant.start_state(context, simulator=sim)
+    D, trajectory = plant.controller(context[None], None if params is None else params[None])
     sim.visualizer.StartRecording(False)
     rollout = sim.rollout(q0, v0, D, trajectory)
     sim.visualizer.StopRecording()
@@ -74,21 +58,23 @@ def simulate(plant, context: np.ndarray, params: np.ndarray | None, meshcat):
     return sim, rollout
 
 
-def stick_points(sim, name: str, q: np.ndarray):
-    """World (x, z) of every drawn segment and the head centre for posture ``q``."""
+def stick_points(sim, q: np.ndarray):
+    """World (x, z) of every drawn segment and the head centre for posture ``q``; the
+    segments and the head are the model file's visuals (``RobotSpec.segments``, ``head``)."""
     plant, ctx = sim.plant, sim.plant.CreateDefaultContext()
     plant.SetPositions(ctx, q)
     segments = []
-    for body, z0, z1 in SEGMENTS[name]:
+    for body, z0, z1 in sim.spec.segments:
         frame = plant.GetBodyByName(body).body_frame()
         p = plant.CalcPointsPositions(
             ctx, frame, np.array([[0, 0], [0, 0], [z0, z1]]), plant.world_frame()
         )
         segments.append(p[[0, 2]])
+    head_body, head_z, _ = sim.spec.head
     head = plant.CalcPointsPositions(
         ctx,
-        plant.GetBodyByName(HEAD[0]).body_frame(),
-        np.array([[0], [0], [HEAD[1]]]),
+        plant.GetBodyByName(head_body).body_frame(),
+        np.array([[0], [0], [head_z]]),
         plant.world_frame(),
     )
     return segments, head[[0, 2], 0]
@@ -107,11 +93,13 @@ def draw_sticks(ax, sim, name: str, rollout, pushes) -> None:
     cmap = plt.get_cmap("viridis_r")
     for i, k in enumerate(picks):
         colour = cmap(i / max(1, len(picks) - 1))
-        segments, head = stick_points(sim, name, rollout.q[:, k])
+        segments, head = stick_points(sim, rollout.q[:, k])
         for seg in segments:
             ax.plot(seg[0], seg[1], "-o", color=colour, lw=2, ms=3, alpha=0.8)
-        ax.add_patch(plt.Circle(head, HEAD[2], fill=False, color=colour, lw=1.5, alpha=0.8))
-    ax.fill_between([-0.05, 0.21], 0, ANKLE_HEIGHT, color="0.4")  # the foot
+        ax.add_patch(
+            plt.Circle(head, sim.spec.head[2], fill=False, color=colour, lw=1.5, alpha=0.8)
+        )
+    ax.fill_between([-0.05, 0.21], 0, sim.spec.ankle_height, color="0.4")  # the foot
     ax.axhline(0, color="k", lw=1)
     ax.set_aspect("equal")
     ax.set_xlim(-1.0, 1.4)

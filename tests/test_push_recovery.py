@@ -73,7 +73,7 @@ def test_centre_of_mass_closed_form_matches_drake(name):
         q = rng.uniform(-0.8, 0.8, robot.spec.n)
         sim.plant.SetPositions(sim.plant_context, q)
         p = sim.plant.CalcCenterOfMassPositionInWorld(sim.plant_context)
-        ankle_height = 0.0683
+        ankle_height = robot.spec.ankle_height
         np.testing.assert_allclose(
             pr.com_xz(robot.spec, q[:, None])[:, 0], [p[0], p[2] - ankle_height]
         )

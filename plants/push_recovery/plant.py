@@ -1,0 +1,151 @@
+"""The plant interface of :mod:`plants.base` for a pushed robot, and its LQR reference."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from plants.base import EvaluationResult, check_batch
+from plants.push_recovery.episode import EPISODE_LENGTH, Rollout, episode_cost
+from plants.push_recovery.plan import MovementPlan, ViaPointPlan
+from plants.push_recovery.simulator import EpisodeSimulator, add_robot
+from plants.push_recovery.spec import RobotSpec
+
+
+class PushRecoveryPlant:
+    """The plant interface of :mod:`plants.base` for a pushed robot.
+
+    Subclasses set ``spec``, ``context_dim``, ``context_low``/``context_high``, ``n_via``,
+    ``onset`` and implement ``pushes(context) -> [(body, p_BP, F_W), ...]`` and
+    ``sample_contexts``. The movement representation is an object of its own, ``self.plan``
+    (:meth:`movement_plan`; by default the via-point plan of :mod:`plants.push_recovery.plan`).
+    The simulator is built on the first ``evaluate`` and dropped when pickled, so a plant is
+    cheap to build and ship to Ray workers.
+    """
+
+    spec: RobotSpec
+    n_via: int
+    onset: bool
+    context_dim: int
+
+    def __init__(self, dt: float = 0.01, effort_dt: float = 0.1):
+        name = type(self).__name__
+        for key, value, top in (("dt", dt, 0.02), ("effort_dt", effort_dt, 1.0)):
+            if not (isinstance(value, int | float) and math.isfinite(value) and 0 < value <= top):
+                raise ValueError(f"{name} option {key} must be in (0, {top}] s, got {value!r}")
+        ratio = effort_dt / dt
+        if abs(ratio - round(ratio)) > 1e-6:
+            raise ValueError(f"{name} option effort_dt={effort_dt} must be a multiple of dt={dt}")
+        self.dt, self.effort_dt = float(dt), float(effort_dt)
+        self.plan = self.movement_plan()
+        self.param_dim = self.plan.param_dim
+        self._sim: EpisodeSimulator | None = None
+
+    # -- pickling: the Drake objects stay behind
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["_sim"] = None
+        return state
+
+    @property
+    def simulator(self) -> EpisodeSimulator:
+        if self._sim is None:
+            self._sim = EpisodeSimulator(self.spec, self.dt, self.effort_dt)
+        return self._sim
+
+    # -- the interface
+
+    def pushes(self, context: np.ndarray):
+        raise NotImplementedError
+
+    def movement_plan(self):
+        """The movement representation (override to plug in another one, see
+        :class:`~plants.push_recovery.plan.ViaPointPlan` for the interface)."""
+        return ViaPointPlan(self.spec, self.n_via, self.onset)
+
+    def decode(self, params: np.ndarray) -> MovementPlan:
+        return self.plan.decode(params)
+
+    def start_state(self, context: np.ndarray, simulator=None) -> tuple[np.ndarray, np.ndarray]:
+        """Upright and at rest, then the push's velocity jump (on ``simulator``'s model, by
+        default the plant's own)."""
+        q0 = np.zeros(self.spec.n)
+        sim = self.simulator if simulator is None else simulator
+        return q0, sim.impulse_velocity(q0, self.pushes(context))
+
+    def controller(self, context, params):
+        """``(D, trajectory)`` for the simulator: the plan ``params`` (in [0, 1]), or the
+        saturated LQR at the upright posture for ``params=None``."""
+        if params is None:
+            K = self.lqr_gain()
+            return np.hstack([-K, np.zeros_like(K)]), None
+        _, params = check_batch(context, params, self.context_dim, self.param_dim)
+        return self.plan.controller(params[0])
+
+    def rollout(self, context, params) -> Rollout:
+        """One episode of the plan ``params`` (in [0, 1]) after the push ``context``."""
+        context, params = check_batch(context, params, self.context_dim, self.param_dim)
+        q0, v0 = self.start_state(context[0])
+        return self.simulator.rollout(q0, v0, *self.controller(context, params))
+
+    def evaluate(self, contexts, params) -> EvaluationResult:
+        """Cost ``C`` per episode, with ``fall_time``, ``effort`` and ``success`` (T = 5 s)."""
+        contexts, params = check_batch(contexts, params, self.context_dim, self.param_dim)
+        n = contexts.shape[0]
+        fall_time, effort = np.empty(n), np.empty(n)
+        for i in range(n):
+            r = self.rollout(contexts[i : i + 1], params[i : i + 1])
+            fall_time[i], effort[i] = r.fall_time, r.effort
+        return EvaluationResult(
+            cost=episode_cost(fall_time, effort),
+            metrics={
+                "fall_time": fall_time,
+                "effort": effort,
+                "success": (fall_time >= EPISODE_LENGTH).astype(float),
+            },
+        )
+
+    # -- an LQR at the upright posture, for tests and as a reference controller
+
+    def lqr_gain(self, Q=None, R=None) -> np.ndarray:
+        """Discrete LQR gain ``K`` (``u = -K x``) at the upright posture, at rest.
+
+        Drake's ``Linearize`` of the continuous plant gives ``(A, B)``; a zero-order hold over
+        ``dt`` (the simulator holds ``u`` over each step) gives the discrete model, and
+        ``DiscreteTimeLinearQuadraticRegulator`` the gain. Default weights: 100 per rad^2,
+        1 per (rad/s)^2, 1e-3 per (N m)^2.
+        """
+        from pydrake.multibody.plant import MultibodyPlant
+        from pydrake.systems.controllers import DiscreteTimeLinearQuadraticRegulator
+        from pydrake.systems.primitives import Linearize
+        from scipy.linalg import expm
+
+        n = self.spec.n
+        plant = add_robot(MultibodyPlant(0.0), self.spec)
+        ctx = plant.CreateDefaultContext()
+        plant.get_actuation_input_port().FixValue(ctx, np.zeros(n))
+        linear = Linearize(
+            plant,
+            ctx,
+            input_port_index=plant.get_actuation_input_port().get_index(),
+            output_port_index=plant.get_state_output_port().get_index(),
+        )
+        A, B = linear.A(), linear.B()
+        block = np.zeros((3 * n, 3 * n))
+        block[: 2 * n, : 2 * n], block[: 2 * n, 2 * n :] = A, B
+        zoh = expm(block * self.dt)
+        Ad, Bd = zoh[: 2 * n, : 2 * n], zoh[: 2 * n, 2 * n :]
+        Q = np.diag(np.r_[np.full(n, 100.0), np.full(n, 1.0)]) if Q is None else Q
+        R = np.diag(np.full(n, 1e-3)) if R is None else R
+        K, _ = DiscreteTimeLinearQuadraticRegulator(Ad, Bd, Q, R)
+        return K
+
+    def lqr_rollout(self, context, K: np.ndarray | None = None) -> Rollout:
+        """The push ``context`` met by the saturated LQR ``u = sat(-K x)``."""
+        context = np.atleast_2d(np.asarray(context, dtype=float))
+        q0, v0 = self.start_state(context[0])
+        if K is None:
+            return self.simulator.rollout(q0, v0, *self.controller(context, None))
+        return self.simulator.rollout(q0, v0, np.hstack([-K, np.zeros_like(K)]))
