@@ -29,17 +29,17 @@ def gaussian_cost_model(
     Returns ``V`` for every sample (``inf`` where ``C`` is) and ``rho > 0``.
     """
     finite = np.isfinite(C)
-    w = v * finite
-    W = w.sum()
-    if not W > 0:
+    u = v * finite  # the weights of the finite-cost samples (w is the parameters)
+    u_sum = u.sum()
+    if not u_sum > 0:
         return np.zeros_like(C), 1.0
     Cf = np.where(finite, C, 0.0)
-    m_s = w @ s / W
-    m_C = w @ Cf / W
+    m_s = u @ s / u_sum
+    m_C = u @ Cf / u_sum
     es, eC = s - m_s, Cf - m_C
-    S_ss = (es * w[:, None]).T @ es / W + ridge * np.eye(s.shape[1])
-    S_sC = (es * w[:, None]).T @ eC / W
-    S_CC = float(w @ (eC * eC) / W)
+    S_ss = (es * u[:, None]).T @ es / u_sum + ridge * np.eye(s.shape[1])
+    S_sC = (es * u[:, None]).T @ eC / u_sum
+    S_CC = float(u @ (eC * eC) / u_sum)
     gain = np.linalg.solve(S_ss, S_sC) if s.shape[1] else np.zeros(0)
     V = m_C + (s - m_s) @ gain
     var = S_CC - float(S_sC @ gain)
@@ -103,20 +103,20 @@ def gaussian_cost_model_batch(
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`gaussian_cost_model` for every row of ``v`` ``(B, N)``: ``V (B, N)``, ``rho (B,)``."""
     finite = np.isfinite(C)
-    w = v * finite
-    W = w.sum(axis=1)
-    empty = ~(W > 0)
-    W = np.where(empty, 1.0, W)
+    u = v * finite
+    u_sum = u.sum(axis=1)
+    empty = ~(u_sum > 0)
+    u_sum = np.where(empty, 1.0, u_sum)
     Cf = np.where(finite, C, 0.0)
-    m_s = w @ s / W[:, None]
-    m_C = w @ Cf / W
+    m_s = u @ s / u_sum[:, None]
+    m_C = u @ Cf / u_sum
     es = s[None, :, :] - m_s[:, None, :]
     eC = Cf[None, :] - m_C[:, None]
-    S_ss = (es * w[:, :, None]).transpose(0, 2, 1) @ es / W[:, None, None] + ridge * np.eye(
+    S_ss = (es * u[:, :, None]).transpose(0, 2, 1) @ es / u_sum[:, None, None] + ridge * np.eye(
         s.shape[1]
     )
-    S_sC = np.einsum("bnd,bn->bd", es * w[:, :, None], eC) / W[:, None]
-    S_CC = np.einsum("bn,bn->b", w, eC * eC) / W
+    S_sC = np.einsum("bnd,bn->bd", es * u[:, :, None], eC) / u_sum[:, None]
+    S_CC = np.einsum("bn,bn->b", u, eC * eC) / u_sum
     if s.shape[1]:
         gain = np.linalg.solve(S_ss, S_sC[:, :, None])[:, :, 0]
     else:
