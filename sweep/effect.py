@@ -32,7 +32,7 @@ def _reason(point: Point, key: str) -> str:
     decl = vip.learner_class(point.learner).parameters.get(key)
     if decl is not None and decl.only_if is not None:
         other, wanted = decl.only_if
-        return f"{key} is used only with {other} {wanted} ({point.learner} has not)"
+        return f"{key} is used only with {other} {wanted}, not by {point.learner}"
     if decl is not None and decl.window:
         return (
             f"{key} is a sample window, and with budget.episodes = {point.episodes} the "
@@ -42,21 +42,27 @@ def _reason(point: Point, key: str) -> str:
 
 
 def ineffective_keys(points: list[Point]) -> list[str]:
-    """One message per group of sweep points that cannot differ."""
+    """One message per swept key that cannot matter somewhere, with an example and why."""
     groups: dict[str, list[Point]] = {}
     for point in points:
         groups.setdefault(_signature(point), []).append(point)
-    messages = []
+    by_key: dict[str, list[list[Point]]] = {}
     for group in groups.values():
         if len(group) < 2:
             continue
-        keys = sorted(
+        keys = [
             k for k in group[0].assignment if len({str(p.assignment.get(k)) for p in group}) > 1
-        )
-        reasons = "; ".join(_reason(group[0], k) for k in keys) or "they are the same"
-        labels = ", ".join(f"'{p.label}'" for p in group)
+        ]
+        for key in keys or ["<none>"]:
+            by_key.setdefault(key, []).append(group)
+    messages = []
+    for key, found in by_key.items():
+        example = found[0]
+        labels = ", ".join(f"'{p.label}'" for p in example[:3])
+        reason = _reason(example[0], key) if key != "<none>" else "they are the same"
         messages.append(
-            f"sweep points {labels} give the same trials: {reasons}; "
-            f"sweep {', '.join(f'sweep.{k}' for k in keys)} only where it matters (variants)"
+            f"sweep.{key} cannot matter at {sum(len(g) for g in found)} sweep points "
+            f"({len(found)} groups that give the same trials, e.g. {labels}): {reason}; "
+            "sweep it only where it matters (variants with their own sweep, or another budget)"
         )
     return messages

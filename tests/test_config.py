@@ -164,3 +164,74 @@ def test_trial_seeds_depend_only_on_base_seed_and_index():
     flat = [s["learner_seed"] for s in seeds] + [s["env_seed"] for s in seeds]
     assert len(set(flat)) == 40
     assert trial_seeds(1, 0) != trial_seeds(0, 0)
+
+
+VARIANTS = {
+    "VIP-I": {"learner": "vip-i", "hyper": {"n_act": 5}},
+    "CRKR": {"learner": "crkr", "hyper": {"lam": 0.5}},
+}
+
+
+@pytest.mark.parametrize(
+    ("learner", "key", "value", "reason"),
+    [
+        ("nope", "learner", "nope", "unknown learner"),
+        ({"name": "nope"}, "learner", "nope", "unknown learner"),
+        ({"name": "vip-i", "hyper": {"n_act": 0}}, "learner.hyper.n_act", 0, "positive"),
+        ({"name": "vip-i", "hyper": {"bogus": 1}}, "learner.hyper.bogus", 1, "no hyperparameter"),
+        ({"name": "crkr", "projection": "I"}, "learner.projection", "I", "has no projection"),
+    ],
+)
+def test_keys_a_variant_overrides_are_still_validated(tmp_path, learner, key, value, reason):
+    data = with_(variants=VARIANTS)
+    data["learner"] = learner
+    path = write(tmp_path, data)
+    with pytest.raises(cfg.ConfigError) as info:
+        cfg.load(path)
+    err = info.value
+    assert (err.path, err.key, err.value) == (str(path), key, value), str(err)
+    assert reason in err.reason, str(err)
+
+
+def test_top_level_plant_options_a_variant_overrides_are_still_validated(tmp_path):
+    data = with_(plant__options={"max_wind": -1.0})
+    data["variants"] = {"a": {"plant": {"options": {"max_wind": 0.5}}}}
+    with pytest.raises(cfg.ConfigError, match="max_wind") as info:
+        cfg.load(write(tmp_path, data))
+    assert info.value.key == "plant.options"
+
+
+@pytest.mark.parametrize("text", ["", "\n\n", "# only a comment\n"])
+def test_an_empty_file_says_it_is_empty(tmp_path, text):
+    path = write(tmp_path, text)
+    with pytest.raises(cfg.ConfigError, match="the file is empty") as info:
+        cfg.load(path)
+    assert info.value.path == str(path) and info.value.key == "<file>"
+
+
+def test_a_swept_key_that_cannot_matter_is_flagged(tmp_path, caplog):
+    # N beyond the samples the budget produces, P_z at M-projection points
+    data = with_(sweep={"projection": ["I", "M"], "P_z": [10, 300], "N": [100, 1000]})
+    with caplog.at_level("WARNING", logger="sweep.config"):
+        config = cfg.load(write(tmp_path, data))
+    assert len(config.points) == 8
+    text = "\n".join(config.warnings)
+    assert len(config.warnings) == 2, text
+    assert "sweep.N cannot matter" in text and "budget.episodes = 20" in text
+    assert "sweep.P_z cannot matter" in text and "used only with projection I, not by vip-m" in text
+    assert all(w in caplog.text for w in config.warnings)  # logged, so the CLI shows them
+    # where every value matters, nothing is flagged
+    data = with_(sweep={"N": [10, 20]}, learner__hyper={"n_act": 5})
+    assert cfg.load(write(tmp_path, data)).warnings == []
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "configs").glob("*.yaml")), ids=lambda p: p.name)
+def test_every_swept_key_of_the_shipped_configs_matters(path):
+    assert cfg.load(path, dry_run=False).warnings == []
+
+
+def test_no_regex_or_signature_guessing_left_in_the_config_modules():
+    for name in ("config", "loading", "schema", "expansion", "effect"):
+        text = (ROOT / "sweep" / f"{name}.py").read_text()
+        assert "inspect" not in text and "re.findall" not in text, name
+        assert len(text.splitlines()) < 400, name
