@@ -148,20 +148,17 @@ def test_an_older_store_is_refused_and_migrated_with_reuse_stale(tmp_path, ray_c
     assert report.ran == 0 and report.skipped == 2
 
 
-def test_cli_refuses_stale_trials_with_exit_2_and_takes_the_flags(tmp_path):
-    path = tmp_path / "stale.yaml"
-    path.write_text(yaml.safe_dump(BASE))
-    out = run_cli(["run", str(path), "--no-progress"], tmp_path)
-    assert out.returncode == 0, out.stderr
-    client = MlflowClient(tracking.default_tracking_uri(tmp_path))
-    exp = client.get_experiment_by_name("stale")
-    for run in finished(client, exp.experiment_id):
+def test_cli_refuses_stale_trials_with_exit_2_and_takes_the_flags(tmp_path, ray_client):
+    config = load(tmp_path)
+    report, client = sweep(config, tmp_path)  # in-process; the commands below start no Ray
+    for run in finished(client, report.experiment_id):
         client.set_tag(run.info.run_id, CODE_TAG, "feedfeedfeedfeed")
-    out = run_cli(["run", str(path), "--no-progress"], tmp_path)
+    path = str(config.path)
+    out = run_cli(["run", path, "--no-progress"], tmp_path)
     assert out.returncode == 2 and "code version feedfeedfeedfeed" in out.stderr, out.stderr
-    out = run_cli(["run", str(path), "--reuse-stale", "--rerun-stale"], tmp_path)
+    out = run_cli(["run", path, "--reuse-stale", "--rerun-stale"], tmp_path)
     assert out.returncode == 2 and "exclude each other" in out.stderr
-    out = run_cli(["run", str(path), "--no-progress", "--reuse-stale"], tmp_path)
+    out = run_cli(["run", path, "--no-progress", "--reuse-stale"], tmp_path)
     assert out.returncode == 0 and "2 stale trials reused" in out.stderr, out.stderr
     assert "2 already finished in MLflow, running 0" in out.stderr
 
@@ -170,14 +167,14 @@ def test_the_shipped_store_needs_reuse_stale_once(tmp_path):
     """The committed results/ store predates resolved keys: refused, then reused as is."""
     import shutil
 
-    store = tmp_path / "results"
-    shutil.copytree(ROOT / "results", store)
-    assert run_cli(["relocate", "--store", str(store)], tmp_path).returncode == 0
-    config = ROOT / "configs" / "cannon_target_weights.yaml"
-    out = run_cli(["run", str(config), "--store", str(store), "--no-progress"], tmp_path)
-    assert out.returncode == 2 and "older format" in out.stderr, out.stderr
-    out = run_cli(
-        ["run", str(config), "--store", str(store), "--no-progress", "--reuse-stale"], tmp_path
-    )
-    assert out.returncode == 0, out.stderr
-    assert "80 already finished in MLflow, running 0" in out.stderr, out.stderr
+    shutil.copy(ROOT / "results" / "mlflow.db", tmp_path / "mlflow.db")  # tags are enough
+    client = MlflowClient(tracking.default_tracking_uri(tmp_path))
+    config = cfg.load(ROOT / "configs" / "cannon_target_weights.yaml", dry_run=False)
+    exp_id = client.get_experiment_by_name(config.name).experiment_id
+    with pytest.raises(stale.StaleError, match="older format") as info:
+        stale.check(client, exp_id, config)
+    assert info.value.args[0].count("(20 finished trials)") == 4
+    assert stale.check(client, exp_id, config, "reuse", echo=lambda m: None) == 80
+    for point in config.points:
+        assert set(tracking.finished_trials(client, exp_id, config, point)) == set(range(20))
+    assert stale.check(client, exp_id, config) == 0  # migrated once, nothing stale left
