@@ -235,3 +235,25 @@ def test_no_regex_or_signature_guessing_left_in_the_config_modules():
         text = (ROOT / "sweep" / f"{name}.py").read_text()
         assert "inspect" not in text and "re.findall" not in text, name
         assert len(text.splitlines()) < 400, name
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "configs").glob("*.yaml")), ids=lambda p: p.name)
+def test_a_config_round_trips_through_yaml_and_its_learners(path):
+    import plants
+    import vip
+
+    config = cfg.load(path, dry_run=False)
+    again = cfg.validate(
+        yaml.safe_load(yaml.safe_dump(config.raw, sort_keys=False)), path, dry_run=False
+    )
+    assert [again.point_key(p) for p in again.points] == [
+        config.point_key(p) for p in config.points
+    ]
+    for point in config.points:
+        plant = plants.make(point.plant, **point.plant_options)
+        learner = vip.make_learner(
+            point.learner, context_dim=plant.context_dim, param_dim=plant.param_dim, **point.hyper
+        )
+        got = {k: v for k, v in learner.get_params().items() if k != "projection"}
+        assert got == point.resolved()["hyper"], point.label
+        assert learner.clone().get_params() == learner.get_params()
