@@ -18,6 +18,7 @@ import click
 from mlflow.tracking import MlflowClient
 
 from sweep import tracking
+from sweep.aggregates import summary_rows
 from sweep.config import ConfigError
 
 
@@ -126,6 +127,11 @@ def run(config_path, overrides, ray_address, tracking_uri, store, workers, outpu
     except KeyboardInterrupt:
         sys.exit(130)
     click.echo(format_rows(report.rows, "table", config.metric))
+    click.echo(
+        f"trials: {report.ran} run here, {report.by_others} by another driver, "
+        f"{report.skipped} finished before",
+        err=True,
+    )
     click.echo(f"\nMLflow: {uri}  experiment '{config.name}' (id {report.experiment_id})", err=True)
     if report.plot:
         click.echo(f"learning curves: {report.plot}", err=True)
@@ -177,7 +183,7 @@ def compare(experiment, fmt, tracking_uri, store):
     """Per sweep point: median and quartiles of the final cost and metrics, best first."""
     client = MlflowClient(_existing_store(tracking_uri, store))
     exp = _pick_experiment(client, experiment)
-    rows = tracking.summary_rows(client, exp.experiment_id)
+    rows = summary_rows(client, exp.experiment_id)
     if fmt == "table":
         click.echo(f"experiment: {exp.name}")
     click.echo(format_rows(rows, fmt))

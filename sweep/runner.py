@@ -1,63 +1,44 @@
-"""Run a validated config: plan from MLflow, run the missing trials on Ray, log, aggregate.
+"""Run a validated config: plan from MLflow, claim and run the missing trials on Ray, log,
+aggregate.
 
-Why Ray core tasks and not Ray Tune: a trial here is one plain function call with no
-intermediate reporting or early stopping, and resuming must be decided by what MLflow holds
-(the store users look at), not by a second experiment state in Tune's directory that can
-disagree with it. So Ray does the scheduling and retries (``max_retries`` on the task: a
-killed worker re-runs the trial; ``retry_exceptions=False``: a trial that raises is
-reported, not retried), ``ray.wait`` drives the progress bar, and the "scheduler" below is
-only a submission loop. Resume = "run the trials that have no FINISHED child run".
+The store is the only state. Resume = "run the trials that have no FINISHED child run".
+Several drivers may run one config on one store at once (issue 10, item 3): a trial is
+claimed in the store just before it is submitted (``sweep.leases``), so each trial runs
+once. A trial that another live driver holds is waited for, and its result goes into this
+driver's table as well; if that driver dies, its trials are taken over. The "scheduler"
+below is only a submission loop over ``ray.wait`` (``sweep.ray_tasks``).
 """
 
 from __future__ import annotations
 
-import logging
 import os
 import signal
+import time
 import traceback
 from collections import deque
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import ray
-from mlflow.tracking import MlflowClient
+from mlflow.exceptions import MlflowException
 
-from sweep import local_ray, tracking
+from sweep import leases, local_ray, tracking
+from sweep.aggregates import finalize_point, summary_rows
 from sweep.checkpoint import TrialCheckpoints
 from sweep.config import Config, Point
+from sweep.point_runs import claim_trial, ensure_parent, finished_trials
 from sweep.progress import Progress
-from sweep.trial import run_trial, trial_seeds
+from sweep.ray_tasks import (
+    ProgressBoard,
+    check_capacity,
+    connect_ray,
+    episodes_note,
+    run_trial_task,
+    trial_options,
+)
+from sweep.sweep_outputs import write_outputs
+from sweep.trial import trial_seeds
 
-
-@ray.remote
-def run_trial_task(
-    spec: dict, seeds: dict, placement_group=None, board=None, key="", checkpoints=None
-) -> dict:
-    """A trial as Ray work (process title ``ray::run_trial_task``)."""
-    report = None
-    if board is not None:
-
-        def report(done, total, cost):
-            board.report.remote(key, done, total)  # fire and forget
-
-    return run_trial(spec, seeds, placement_group, progress=report, checkpoints=checkpoints)
-
-
-@ray.remote(num_cpus=0)
-class ProgressBoard:
-    """Episodes done by each running trial, so a long trial shows progress too."""
-
-    def __init__(self):
-        self.state = {}
-
-    def report(self, key, done, total):
-        self.state[key] = (done, total)
-
-    def drop(self, key):
-        self.state.pop(key, None)
-
-    def snapshot(self):
-        return dict(self.state)
+POLL_S = 2.0  # how often the trials other drivers hold are looked at
 
 
 @dataclass
@@ -66,7 +47,7 @@ class Job:
     index: int
     seeds: dict
     parent_id: str
-    run_id: str | None = None  # the trial's child run, created at submission (checkpoints)
+    run_id: str | None = None  # the trial's child run: our claim
 
 
 @dataclass
@@ -88,19 +69,7 @@ class Report:
     errors: list
     plot: str | None
     table: str | None
-
-
-def connect_ray(address: str | None, workers: int | None):
-    """Join ``address`` (or ``RAY_ADDRESS``), else start a local Ray (``sweep.local_ray``).
-    Returns how to disconnect, or None if Ray was initialised already (by the caller)."""
-    if ray.is_initialized():
-        return None
-    address = address or os.environ.get("RAY_ADDRESS") or None
-    common = {"logging_level": logging.WARNING, "log_to_driver": True}
-    if address:
-        ray.init(address=address, **common)
-        return ray.shutdown
-    return local_ray.start(workers, **common).stop
+    by_others: int = 0  # trials of this run that other drivers ran meanwhile
 
 
 def _echo_default(msg: str) -> None:
@@ -121,43 +90,48 @@ def run_sweep(
 ) -> Report:
     # what the local Ray of an earlier, killed run left behind (its driver is gone)
     local_ray.cleanup_dead_sessions(echo)
-    client = MlflowClient(tracking_uri)
-    exp_id = tracking.experiment_id(
-        client,
-        config.name,
-        artifact_root=artifact_root,
-        tags={"vip.config": config.path, "vip.description": config.description},
-    )
-    states, jobs, skipped = _plan(client, exp_id, config)
+    client = tracking.open_store(tracking_uri)
+    tags = {"vip.config": config.path, "vip.description": config.description}
+    exp_id = tracking.experiment_id(client, config.name, artifact_root=artifact_root, tags=tags)
+    for old in tracking.search(client, [exp_id], f"tags.`{tracking.ROLE}` = 'summary'"):
+        client.delete_run(old.info.run_id)  # the per-config summary run of earlier versions
+    owner = leases.new_owner()
+    states, jobs, skipped = _plan(client, exp_id, config, owner)
     total = len(config.points) * config.trials
     echo(
         f"{config.name}: {len(config.points)} sweep points x {config.trials} trials = {total}; "
         f"{skipped} already finished in MLflow, running {len(jobs)}"
     )
-    errors: list[str] = []
     # points whose trials all finished earlier but whose parent was never aggregated
     for point in config.points:
-        _maybe_finalize(client, config, point, states[config.point_key(point)])
+        _maybe_finalize(client, config, point, states[config.point_key(point)], owner)
+    execution = None
     if jobs:
         disconnect = connect_ray(ray_address, workers)
         cap = workers if (workers and (ray_address or os.environ.get("RAY_ADDRESS"))) else None
+        heartbeat = leases.Heartbeat(tracking_uri)
+        execution = _Execution(
+            client, exp_id, config, states, owner, heartbeat, tracking_uri, cap, echo
+        )
         try:
-            _execute(
-                client, exp_id, config, states, jobs, errors, cap, echo, show_progress, tracking_uri
-            )
+            execution.run(jobs, show_progress)
         finally:
+            heartbeat.stop()
             if disconnect is not None:
                 disconnect()
-    rows = tracking.summary_rows(client, exp_id, config.metric)
-    plot, table = _summary(client, exp_id, config, states, rows, output_dir, store_dir)
-    return Report(exp_id, rows, len(jobs), skipped, len(errors), errors, plot, table)
+    rows = summary_rows(client, exp_id, config.metric)
+    plot, table = write_outputs(client, exp_id, config, states, rows, output_dir, store_dir)
+    errors = execution.errors if execution else []
+    by_others = execution.by_others if execution else 0
+    ran = execution.ran if execution else 0
+    return Report(exp_id, rows, ran, skipped, len(errors), errors, plot, table, by_others)
 
 
-def _plan(client, exp_id, config):
+def _plan(client, exp_id, config, owner):
     states, jobs, skipped = {}, [], 0
     for point in config.points:
         key = config.point_key(point)
-        done = tracking.finished_trials(client, exp_id, config, point)
+        done = finished_trials(client, exp_id, config, point)
         parents = tracking.search(
             client,
             [exp_id],
@@ -178,7 +152,7 @@ def _plan(client, exp_id, config):
             state.curves = {i: None for i in have}  # loaded lazily for the summary figure
             states[key] = state
             continue
-        parent_id = tracking.ensure_parent(client, exp_id, config, point)
+        parent_id = ensure_parent(client, exp_id, config, point, owner)
         state = PointState(parent_id=parent_id)
         for i in have:
             state.curves[i] = tracking.load_result(client, done[i])["curve"]
@@ -189,219 +163,191 @@ def _plan(client, exp_id, config):
     return states, jobs, skipped
 
 
-def _maybe_finalize(client, config, point, state: PointState) -> None:
+def _maybe_finalize(client, config, point, state: PointState, owner: str) -> None:
     if state.finalized or state.pending:
         return
     curves = [state.curves[i] for i in sorted(state.curves)]
     if curves:
-        tracking.finalize_point(client, state.parent_id, config, point, curves, len(state.failed))
+        finalize_point(client, state.parent_id, config, point, curves, len(state.failed), owner)
     state.finalized = True
 
 
-def _spec(point: Point) -> dict:
-    return {**point.spec(), "actors": point.actors}
+class _Execution:
+    """The submission loop of one driver: claim, submit, collect; wait for the trials
+    other drivers hold, and take them over if their driver dies."""
 
-
-def _execute(client, exp_id, config, states, jobs, errors, cap, echo, show_progress, uri=None):
-    from ray.util.placement_group import placement_group, remove_placement_group
-    from ray.util.scheduling_strategies import PlacementGroupSchedulingStrategy
-
-    trial_cpus = config.trial_cpus
-    needs = max((p.actors for p in config.points), default=0) + (trial_cpus or 0)
-    available = ray.cluster_resources().get("CPU", 0)
-    if needs > available:
-        raise RuntimeError(
-            f"{config.path}: a trial needs {needs} CPUs (plant.actors + ray.trial_cpus) but the "
-            f"Ray cluster has {available}"
+    def __init__(self, client, exp_id, config, states, owner, heartbeat, uri, cap, echo):
+        self.client, self.exp_id, self.config, self.states = client, exp_id, config, states
+        self.owner, self.heartbeat, self.uri, self.cap, self.echo = (
+            owner,
+            heartbeat,
+            uri,
+            cap,
+            echo,
         )
-    progress = Progress(len(jobs)) if show_progress else None
-    board = ProgressBoard.remote() if show_progress else None
-    queue = deque(jobs)
-    running: dict = {}  # ObjectRef -> (job, placement group)
+        self.queue: deque = deque()
+        self.running: dict = {}  # ObjectRef -> (job, placement group)
+        self.elsewhere: dict = {}  # (point key, index) -> (job, the holder's run id)
+        self.errors: list[str] = []
+        self.ran = self.by_others = 0
+        self.progress = self.board = None
 
-    def submit(job: Job) -> None:
-        options = {
-            "num_cpus": trial_cpus,
-            "max_retries": config.max_retries,
-            "retry_exceptions": False,
-            "name": "run_trial_task",
-        }
-        pg = None
-        if job.point.actors:
-            bundles = [{"CPU": max(trial_cpus, 0.01)}] + [{"CPU": 1}] * job.point.actors
-            pg = placement_group(bundles, strategy="SPREAD")
-            options["scheduling_strategy"] = PlacementGroupSchedulingStrategy(
-                pg, placement_group_bundle_index=0
+    def run(self, jobs, show_progress: bool) -> None:
+        # claim no more trials than the cluster runs at once: another driver of the same
+        # config shares the rest
+        self.cap = self.cap or check_capacity(self.config)
+        if show_progress:
+            self.progress, self.board = Progress(len(jobs)), ProgressBoard.remote()
+        self.queue.extend(jobs)
+        previous = signal.getsignal(signal.SIGTERM)
+        signal.signal(signal.SIGTERM, _raise_interrupt)
+        try:
+            self._loop()
+        except KeyboardInterrupt:
+            for ref, (job, _) in self.running.items():
+                ray.cancel(ref, force=True)
+                leases.release(self.client, job.run_id)
+            left = len(self.running) + len(self.queue) + len(self.elsewhere)
+            self.echo(
+                f"\ninterrupted: {left} trials not finished; run the same "
+                "command again to resume (finished trials are kept in MLflow)"
             )
-            options["num_cpus"] = max(trial_cpus, 0.01)
-        key = tracking.trial_key(config, job.point, job.index)
+            raise
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+            if self.board is not None:
+                ray.kill(self.board)
+
+    def _loop(self) -> None:
+        last_poll = 0.0
+        self._fill()
+        while self.running or self.elsewhere or self.queue:
+            ready = []
+            if self.running:
+                ready, _ = ray.wait(list(self.running), num_returns=1, timeout=POLL_S)
+            else:
+                time.sleep(POLL_S)
+            if ready:
+                self._finish(ready[0])
+            elif self.progress:
+                self.progress.draw(note=episodes_note(self.board))
+            if time.monotonic() - last_poll >= POLL_S:
+                self._poll_elsewhere()
+                last_poll = time.monotonic()
+            self._fill()
+
+    def _fill(self) -> None:
+        while self.queue and (self.cap is None or len(self.running) < self.cap):
+            self._submit(self.queue.popleft())
+
+    def _submit(self, job: Job) -> None:
+        config = self.config
+        got = claim_trial(
+            self.client, self.exp_id, job.parent_id, config, job.point, job.index, self.owner
+        )
+        if got.run_id is None:
+            self._held_elsewhere(job, got.holder)
+            return
+        job.run_id = got.run_id
+        self.heartbeat.add(job.run_id)
+        options, pg = trial_options(config, job.point)
         checkpoints = None
         if config.checkpoint_every:
-            job.run_id = tracking.start_trial_run(
-                client, exp_id, job.parent_id, config, job.point, job.index, job.seeds
-            )
-            checkpoints = TrialCheckpoints(uri, job.run_id, config.checkpoint_every)
+            checkpoints = TrialCheckpoints(self.uri, job.run_id, config.checkpoint_every)
+        key = tracking.trial_key(config, job.point, job.index)
+        spec = {**job.point.spec(), "actors": job.point.actors}
         ref = run_trial_task.options(**options).remote(
-            _spec(job.point), job.seeds, pg, board, key, checkpoints
+            spec, job.seeds, pg, self.board, key, checkpoints
         )
-        running[ref] = (job, pg)
+        self.running[ref] = (job, pg)
 
-    def fill() -> None:
-        while queue and (cap is None or len(running) < cap):
-            submit(queue.popleft())
+    def _held_elsewhere(self, job: Job, holder) -> None:
+        if holder.info.status == "FINISHED":
+            self._done_elsewhere(job, holder)
+        else:
+            owner = holder.data.tags.get(leases.OWNER, "?")
+            self.echo(f"trial {job.index} of '{job.point.label}' is run by {owner}; waiting")
+            self.elsewhere[(self.config.point_key(job.point), job.index)] = (job, holder)
 
-    previous = signal.getsignal(signal.SIGTERM)
-    signal.signal(signal.SIGTERM, _raise_interrupt)
-    try:
-        fill()
-        while running:
-            ready, _ = ray.wait(list(running), num_returns=1, timeout=2.0)
-            if not ready:
-                if progress:
-                    progress.draw(note=_episodes_note(board))
-                continue
-            ref = ready[0]
-            job, pg = running.pop(ref)
-            state = states[config.point_key(job.point)]
-            ok = _collect(client, exp_id, config, job, ref, state, errors, echo)
-            if pg is not None:
-                remove_placement_group(pg)
-            if board is not None:
-                board.drop.remote(tracking.trial_key(config, job.point, job.index))
-            state.pending -= 1
-            _maybe_finalize(client, config, job.point, state)
-            if progress:
-                progress.update(ok, note=job.point.label[:40])
-            fill()
-    except KeyboardInterrupt:
-        for ref in running:
-            ray.cancel(ref, force=True)
-        echo(
-            f"\ninterrupted: {len(running) + len(queue)} trials not finished; run the same "
-            "command again to resume (finished trials are kept in MLflow)"
+    def _poll_elsewhere(self) -> None:
+        for where, (job, holder) in list(self.elsewhere.items()):
+            try:
+                run = self.client.get_run(holder.info.run_id)
+            except MlflowException:
+                run = None  # deleted: withdrawn or taken over; claim again
+            if run is not None and run.info.status == "FINISHED":
+                del self.elsewhere[where]
+                self._done_elsewhere(job, run)
+            elif run is not None and run.info.status == "FAILED":
+                del self.elsewhere[where]  # reported by its driver; a later run retries it
+                self._end(job, None, ok=False)
+            elif run is None or not leases.is_live(run):
+                del self.elsewhere[where]
+                self.queue.append(job)
+
+    def _done_elsewhere(self, job: Job, run) -> None:
+        self.by_others += 1
+        curve = tracking.load_result(self.client, run)["curve"]
+        self._end(job, curve, ok=True)
+
+    def _end(self, job: Job, curve, ok: bool) -> None:
+        """A trial of this run is over (here or elsewhere): record, maybe aggregate."""
+        state = self.states[self.config.point_key(job.point)]
+        if ok:
+            state.curves[job.index] = curve
+        else:
+            state.failed.add(job.index)
+        state.pending -= 1
+        _maybe_finalize(self.client, self.config, job.point, state, self.owner)
+        if self.progress:
+            self.progress.update(ok, note=job.point.label[:40])
+
+    def _finish(self, ref) -> None:
+        from ray.util.placement_group import remove_placement_group
+
+        job, pg = self.running.pop(ref)
+        self.heartbeat.drop(job.run_id)
+        outcome = self._fetch(job, ref)
+        if pg is not None:
+            remove_placement_group(pg)
+        if self.board is not None:
+            self.board.drop.remote(tracking.trial_key(self.config, job.point, job.index))
+        if not leases.still_held(self.client, job.run_id, self.owner):
+            # stopped longer than the lease: another driver took the trial over
+            self.echo(f"trial {job.index} of '{job.point.label}' was taken over; result dropped")
+            self.queue.append(job)
+            return
+        ok, value = outcome
+        self.ran += 1
+        if ok:
+            tracking.log_trial(self.client, job.run_id, job.point, job.index, job.seeds, value)
+            self._end(job, value["curve"], ok=True)
+            return
+        short, detail = value
+        message = (
+            f"{self.config.path}: sweep point '{job.point.label}', trial {job.index} "
+            f"(learner_seed={job.seeds['learner_seed']}, env_seed={job.seeds['env_seed']}) "
+            f"failed: {short}"
         )
-        raise
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-        if board is not None:
-            ray.kill(board)
+        self.echo(message)
+        self.errors.append(message)
+        tracking.log_failed_trial(self.client, job.run_id, job.index, job.seeds, detail)
+        self._end(job, None, ok=False)
 
-
-def _episodes_note(board) -> str:
-    """ "running: 1200/6000 episodes" over the trials in flight (best effort)."""
-    if board is None:
-        return ""
-    try:
-        state = ray.get(board.snapshot.remote(), timeout=2)
-    except ray.exceptions.RayError:
-        return ""
-    if not state:
-        return ""
-    done = sum(d for d, _ in state.values())
-    total = sum(t for _, t in state.values())
-    return f"running: {done}/{total} episodes in {len(state)} trials"
+    @staticmethod
+    def _fetch(job: Job, ref):
+        """(True, result) or (False, (one line, traceback)) for a trial that raised."""
+        try:
+            return True, ray.get(ref)
+        except ray.exceptions.RayTaskError as exc:
+            cause = getattr(exc, "cause", None) or exc
+            short = f"{type(cause).__name__}: {cause}".splitlines()[0]
+            detail = "".join(traceback.format_exception(cause)) if cause is not exc else str(exc)
+        except ray.exceptions.RayError as exc:  # worker died more often than max_retries
+            short = f"{type(exc).__name__}: {str(exc).splitlines()[0]}"
+            detail = str(exc)
+        return False, (short, detail)
 
 
 def _raise_interrupt(signum, frame):
     raise KeyboardInterrupt
-
-
-def _collect(client, exp_id, config, job: Job, ref, state: PointState, errors, echo) -> bool:
-    """Fetch one trial's result and log it; a trial that raised is reported and kept FAILED."""
-    try:
-        result = ray.get(ref)
-    except ray.exceptions.RayTaskError as exc:
-        cause = getattr(exc, "cause", None) or exc
-        short = f"{type(cause).__name__}: {cause}".splitlines()[0]
-        detail = "".join(traceback.format_exception(cause)) if cause is not exc else str(exc)
-    except ray.exceptions.RayError as exc:  # worker died more often than max_retries
-        short = f"{type(exc).__name__}: {str(exc).splitlines()[0]}"
-        detail = str(exc)
-    else:
-        tracking.log_trial(
-            client,
-            exp_id,
-            job.parent_id,
-            config,
-            job.point,
-            job.index,
-            job.seeds,
-            result,
-            run_id=job.run_id,
-        )
-        state.curves[job.index] = result["curve"]
-        return True
-    message = (
-        f"{config.path}: sweep point '{job.point.label}', trial {job.index} "
-        f"(learner_seed={job.seeds['learner_seed']}, env_seed={job.seeds['env_seed']}) "
-        f"failed: {short}"
-    )
-    echo(message)
-    errors.append(message)
-    tracking.log_failed_trial(
-        client,
-        exp_id,
-        job.parent_id,
-        config,
-        job.point,
-        job.index,
-        job.seeds,
-        detail,
-        run_id=job.run_id,
-    )
-    state.failed.add(job.index)
-    return False
-
-
-def _summary(client, exp_id, config, states, rows, output_dir, store_dir):
-    """The config-level run: comparison figure and table, also written to ``output_dir``."""
-    import csv
-    import io
-
-    import matplotlib.pyplot as plt
-
-    from sweep.plots import comparison_figure
-
-    aggs = {}
-    for point in config.points:
-        state = states[config.point_key(point)]
-        if any(c is None for c in state.curves.values()):
-            done = tracking.finished_trials(client, exp_id, config, point)
-            for i in state.curves:
-                state.curves[i] = tracking.load_result(client, done[i])["curve"]
-        curves = [state.curves[i] for i in sorted(state.curves)]
-        if curves:
-            aggs[point.label] = tracking.aggregate(curves)
-    for old in tracking.search(client, [exp_id], f"tags.`{tracking.ROLE}` = 'summary'"):
-        client.delete_run(old.info.run_id)
-    run_id = client.create_run(
-        exp_id,
-        tags={tracking.ROLE: "summary", "vip.config": config.path, **tracking.provenance_tags()},
-        run_name=f"{config.name} summary",
-    ).info.run_id
-    buffer = io.StringIO()
-    if rows:
-        # rows differ in their series (only CMA-ES has best_train_cost): every column once
-        fieldnames = list(dict.fromkeys(key for row in rows for key in row))
-        writer = csv.DictWriter(buffer, fieldnames=fieldnames)
-        writer.writeheader()
-        writer.writerows(rows)
-    client.log_text(run_id, buffer.getvalue(), "summary.csv")
-    output_dir = Path(output_dir)
-    # relative paths in the config are relative to the store directory
-    plot_path = Path(store_dir, config.plot) if config.plot else output_dir / f"{config.name}.png"
-    table_path = (
-        Path(store_dir, config.table) if config.table else output_dir / f"{config.name}.csv"
-    )
-    table_path.parent.mkdir(parents=True, exist_ok=True)
-    table_path.write_text(buffer.getvalue())
-    if aggs:
-        fig = comparison_figure(aggs, config.name, config.metric)
-        client.log_figure(run_id, fig, "learning_curves.png")
-        plot_path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(plot_path, dpi=120)
-        plt.close(fig)
-    else:
-        plot_path = None
-    client.set_terminated(run_id, "FINISHED")
-    return (str(plot_path) if plot_path else None), str(table_path)

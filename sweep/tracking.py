@@ -1,18 +1,17 @@
-"""The MLflow layout, and reading it back: the store is the sweep's only state.
+"""The MLflow layout: the store is the sweep's only state.
 
-- one experiment per config (its ``name``);
+- one experiment per config (its ``name``), tagged as a model-training experiment
+  (``sweep.ui_view``);
 - one parent run per sweep point (tag ``vip.role=point``, ``vip.point_key``): the
   hyperparameters as params; after its trials, the median / 25% / 75% learning curves as
   metrics (``step`` = episode), ``final_cost_median`` etc., and ``config.yaml``,
-  ``point.json`` and ``learning_curve.png`` as artifacts;
-- one child run per trial (``vip.role=trial``, ``vip.trial_key``, ``mlflow.parentRunId``)
-  with its seeds, its curve as metrics and ``curve.json``. The driver writes a child in one
-  go and marks it FINISHED last, so a child that is not FINISHED is half-written (or
-  failed): resume deletes it and runs the trial again. With ``budget.checkpoint_every``
-  the child is created (RUNNING) when the trial is submitted, the trial's task writes its
-  checkpoints into it (``sweep.checkpoint``), and a resume keeps an unfinished child that
-  holds a checkpoint and continues the trial from there;
-- one ``summary`` run per config with the comparison figure and table.
+  ``point.json`` and ``learning_curve.png`` as artifacts (``sweep.aggregates``);
+- one child run per trial (``vip.role=trial``, ``vip.trial_key``, ``mlflow.parentRunId``),
+  created RUNNING when a driver claims the trial (``sweep.leases``, ``sweep.point_runs``),
+  with its seeds, its curve as metrics and ``curve.json``; FINISHED is its last write, so
+  a child that is not FINISHED and not held by a live driver is half-written or failed
+  and is run again. With ``budget.checkpoint_every`` the trial's task writes checkpoints
+  into it (``sweep.checkpoint``), and a dead claimant's child that holds one is resumed.
 
 Everything goes through ``MlflowClient.log_batch`` (chunked to MLflow's batch limits).
 """
@@ -27,8 +26,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-import yaml
 from mlflow.entities import Metric, Param, RunTag, ViewType
 from mlflow.tracking import MlflowClient
 from mlflow.utils.validation import MAX_METRICS_PER_BATCH, MAX_PARAMS_TAGS_PER_BATCH
@@ -42,6 +39,23 @@ PARENT = "mlflow.parentRunId"
 def default_tracking_uri(store_dir) -> str:
     """SQLite at an absolute path (MLflow 3.18 no longer accepts the plain file store)."""
     return f"sqlite:///{Path(store_dir).resolve() / 'mlflow.db'}"
+
+
+def open_store(uri: str) -> MlflowClient:
+    """A client of the store, its schema created first under a file lock beside a SQLite
+    file: two drivers starting at once on a new store would both migrate it, and one fails
+    ("duplicate column name")."""
+    if uri.startswith("sqlite:///"):
+        import fcntl
+
+        path = Path(uri[len("sqlite:///") :].split("?", 1)[0])
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path.with_name(f".{path.name}.lock"), "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            client = MlflowClient(uri)
+            client.search_experiments(max_results=1)  # creates and migrates the schema
+            return client
+    return MlflowClient(uri)
 
 
 @functools.cache
@@ -86,13 +100,14 @@ def log_batch(client: MlflowClient, run_id: str, metrics=(), params=(), tags=())
         client.log_batch(run_id, metrics=chunk)
 
 
-def _params(d: dict) -> list[Param]:
+def param_list(d: dict) -> list[Param]:
     return [Param(str(k), _fmt(v)) for k, v in d.items()]
 
 
 def _fmt(v) -> str:
     if isinstance(v, float):
-        return repr(v)
+        # an integral value as an integer ("5", not "5.0": n_act is declared float)
+        return str(int(v)) if v.is_integer() and abs(v) < 2**53 else repr(v)
     if isinstance(v, (list, dict, tuple)):
         return json.dumps(v, default=str)
     return str(v)
@@ -112,15 +127,27 @@ def _curve_metrics(curve: dict, prefix: str = "", suffix: str = "") -> list[Metr
 
 
 def experiment_id(client: MlflowClient, name: str, artifact_root=None, tags=None) -> str:
+    """The experiment of a config, created with ``tags`` if new (two drivers may create it
+    at once: the store's unique name decides, the loser reads the winner's)."""
+    from mlflow.exceptions import MlflowException
+
     exp = client.get_experiment_by_name(name)
-    if exp is not None:
-        if exp.lifecycle_stage == "deleted":
-            client.restore_experiment(exp.experiment_id)
-        return exp.experiment_id
-    location = None
-    if artifact_root is not None:
-        location = (Path(artifact_root).resolve() / name.replace("/", "_")).as_uri()
-    return client.create_experiment(name, artifact_location=location, tags=tags or {})
+    if exp is None:
+        location = None
+        if artifact_root is not None:
+            location = (Path(artifact_root).resolve() / name.replace("/", "_")).as_uri()
+        try:
+            return client.create_experiment(name, artifact_location=location, tags=tags or {})
+        except MlflowException:
+            exp = client.get_experiment_by_name(name)
+            if exp is None:
+                raise
+    if exp.lifecycle_stage == "deleted":
+        client.restore_experiment(exp.experiment_id)
+    for key, value in (tags or {}).items():
+        if exp.tags.get(key) != value:
+            client.set_experiment_tag(exp.experiment_id, key, value)
+    return exp.experiment_id
 
 
 def search(client: MlflowClient, exp_ids, filter_string: str, view=ViewType.ACTIVE_ONLY):
@@ -167,92 +194,8 @@ def point_params(config, point) -> dict:
     return params
 
 
-def ensure_parent(client, exp_id: str, config, point) -> str:
-    """The point's parent run: reuse one that holds no aggregates yet, else start afresh.
-
-    A parent that already has aggregate metrics (from an earlier, possibly interrupted or
-    smaller run) is replaced rather than appended to, so no metric history is duplicated;
-    its finished children are moved to the new parent.
-    """
-    key = config.point_key(point)
-    parents = search(client, [exp_id], f"tags.`{POINT_KEY}` = '{key}' and tags.`{ROLE}` = 'point'")
-    parents.sort(key=lambda r: r.info.start_time)
-    keep = None
-    for run in parents:
-        same_trials = run.data.params.get("trials") == str(config.trials)
-        if keep is None and not run.data.metrics and same_trials:
-            keep = run
-        else:
-            client.delete_run(run.info.run_id)
-    if keep is not None:
-        if keep.info.status != "RUNNING":
-            client.update_run(keep.info.run_id, status="RUNNING")
-        run_id = keep.info.run_id
-    else:
-        tags = {ROLE: "point", POINT_KEY: key, "vip.config": config.path, **provenance_tags()}
-        run_id = client.create_run(exp_id, tags=tags, run_name=point.label).info.run_id
-        log_batch(client, run_id, params=_params(point_params(config, point)))
-    for child in search(
-        client, [exp_id], f"tags.`{POINT_KEY}` = '{key}' and tags.`{ROLE}` = 'trial'"
-    ):
-        if child.data.tags.get(PARENT) != run_id:
-            client.set_tag(child.info.run_id, PARENT, run_id)
-    return run_id
-
-
-def finished_trials(client, exp_id: str, config, point) -> dict[int, object]:
-    """Trial index -> FINISHED child run; deletes half-written, failed and duplicate ones."""
-    key = config.point_key(point)
-    children = search(client, [exp_id], f"tags.`{POINT_KEY}` = '{key}' and tags.`{ROLE}` = 'trial'")
-    children.sort(key=lambda r: r.info.start_time)
-    done: dict[int, object] = {}
-    for run in children:
-        index = int(run.data.tags.get("vip.trial", -1))
-        if run.info.status == "FINISHED" and index not in done:
-            done[index] = run
-        elif not _resumable(config, run):
-            client.delete_run(run.info.run_id)
-    # of several unfinished children with a checkpoint, keep the latest (start_trial_run)
-    for run in children:
-        index = int(run.data.tags.get("vip.trial", -1))
-        if _resumable(config, run) and (
-            index in done
-            or run is not _latest([r for r in children if _resumable(config, r)], index)
-        ):
-            client.delete_run(run.info.run_id)
-    return done
-
-
-def _resumable(config, run) -> bool:
-    from sweep.checkpoint import TAG
-
-    return bool(
-        getattr(config, "checkpoint_every", None)
-        and run.info.status != "FINISHED"
-        and run.data.tags.get(TAG)
-    )
-
-
-def _latest(children, index: int):
-    mine = [r for r in children if int(r.data.tags.get("vip.trial", -1)) == index]
-    return max(mine, key=lambda r: r.info.start_time)
-
-
-def start_trial_run(client, exp_id, parent_id, config, point, index, seeds) -> str:
-    """The trial's child run before it runs (checkpointing): the unfinished one holding a
-    checkpoint (left by a killed run; ``finished_trials`` kept only that one), else new."""
-    from sweep.checkpoint import TAG
-
-    key = trial_key(config, point, index)
-    for run in search(client, [exp_id], f"tags.`{TRIAL_KEY}` = '{key}'"):
-        if run.info.status != "FINISHED" and run.data.tags.get(TAG):
-            client.set_tag(run.info.run_id, PARENT, parent_id)
-            client.update_run(run.info.run_id, status="RUNNING")
-            return run.info.run_id
-    return _create_trial_run(client, exp_id, parent_id, config, point, index, {})
-
-
-def _create_trial_run(client, exp_id, parent_id, config, point, index, extra_tags) -> str:
+def create_trial_run(client, exp_id, parent_id, config, point, index, extra_tags) -> str:
+    """A trial's child run, RUNNING (``extra_tags``: its lease, see ``sweep.point_runs``)."""
     tags = {
         ROLE: "trial",
         PARENT: parent_id,
@@ -269,22 +212,18 @@ def trial_key(config, point, index: int) -> str:
     return f"{config.point_key(point)}-{index:04d}"
 
 
-def log_trial(client, exp_id, parent_id, config, point, index, seeds, result, run_id=None):
-    """Write one finished trial as a child run (``run_id``: the one it checkpointed into);
-    FINISHED is the last write."""
+def log_trial(client, run_id, point, index, seeds, result) -> None:
+    """Write one finished trial into its child run; FINISHED is the last write."""
+    from sweep.checkpoint import discard
+
     curve = result["curve"]
     tags = {"vip.node_id": str(result.get("node_id")), "vip.host": str(result.get("host"))}
     if "resumed_at" in result:
         tags["vip.resumed_at"] = str(result["resumed_at"])
-    if run_id is None:
-        run_id = _create_trial_run(client, exp_id, parent_id, config, point, index, tags)
-    else:
-        from sweep.checkpoint import discard
-
-        log_batch(client, run_id, tags=[RunTag(k, v) for k, v in tags.items()])
-        discard(client, run_id)
-        if "vip.error" in client.get_run(run_id).data.tags:  # an earlier leg raised
-            client.delete_tag(run_id, "vip.error")
+    log_batch(client, run_id, tags=[RunTag(k, v) for k, v in tags.items()])
+    discard(client, run_id)
+    if "vip.error" in client.get_run(run_id).data.tags:  # an earlier leg raised
+        client.delete_tag(run_id, "vip.error")
     params = {"trial": index, **seeds, "label": point.label, "learner": point.learner}
     now = int(time.time() * 1000)
     finals = [Metric("final_cost", float(curve["cost"][-1]), now, int(curve["episodes"][-1]))]
@@ -295,25 +234,17 @@ def log_trial(client, exp_id, parent_id, config, point, index, seeds, result, ru
     finals.append(Metric("seconds", float(curve["seconds"]), now, 0))
     if "cpu_seconds" in result:
         finals.append(Metric("cpu_seconds", float(result["cpu_seconds"]), now, 0))
-    log_batch(client, run_id, metrics=_curve_metrics(curve) + finals, params=_params(params))
+    log_batch(client, run_id, metrics=_curve_metrics(curve) + finals, params=param_list(params))
     client.log_dict(run_id, result, "curve.json")
     client.set_terminated(run_id, "FINISHED")
-    return run_id
 
 
-def log_failed_trial(
-    client, exp_id, parent_id, config, point, index, seeds, error: str, run_id=None
-) -> str:
+def log_failed_trial(client, run_id, index, seeds, error: str) -> None:
     """A trial that raised: kept as a FAILED child (with the error) until a resume reruns it
     (from its checkpoint, if it has one)."""
-    tags = {"vip.error": error[-5000:]}
-    if run_id is None:
-        run_id = _create_trial_run(client, exp_id, parent_id, config, point, index, tags)
-    else:
-        client.set_tag(run_id, "vip.error", tags["vip.error"])
-    log_batch(client, run_id, params=_params({"trial": index, **seeds}))
+    client.set_tag(run_id, "vip.error", error[-5000:])
+    log_batch(client, run_id, params=param_list({"trial": index, **seeds}))
     client.set_terminated(run_id, "FAILED")
-    return run_id
 
 
 def load_result(client, run) -> dict:
@@ -321,100 +252,3 @@ def load_result(client, run) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         path = client.download_artifacts(run.info.run_id, "curve.json", tmp)
         return json.loads(Path(path).read_text())
-
-
-# -- aggregates -------------------------------------------------------------------------
-
-
-def aggregate(curves: list[dict]) -> dict:
-    """Median and quartiles over trials of every series, at the shared evaluation episodes."""
-    episodes = curves[0]["episodes"]
-    # series every trial has (trials logged before a series was added lack it)
-    names = ["cost", *(k for k in curves[0]["metrics"] if all(k in c["metrics"] for c in curves))]
-    out = {"episodes": episodes}
-    for name in names:
-        stack = np.array([c["cost"] if name == "cost" else c["metrics"][name] for c in curves])
-        q25, med, q75 = np.percentile(stack, [25, 50, 75], axis=0)
-        out[name] = {"median": med.tolist(), "q25": q25.tolist(), "q75": q75.tolist()}
-    return out
-
-
-def finalize_point(client, parent_id, config, point, curves: list[dict], n_failed: int) -> None:
-    """Aggregates, config and plot on the parent; FINISHED only if every trial finished."""
-    from sweep.plots import point_figure
-
-    agg = aggregate(curves)
-    now = int(time.time() * 1000)
-    metrics = []
-    for name in [k for k in agg if k != "episodes"]:
-        for stat in ("median", "q25", "q75"):
-            values = agg[name][stat]
-            for step, value in zip(agg["episodes"], values, strict=True):
-                metrics.append(Metric(f"{name}_{stat}", float(value), now, int(step)))
-            metrics.append(Metric(f"final_{name}_{stat}", float(values[-1]), now, 0))
-    metrics.append(Metric("trials_finished", float(len(curves)), now, 0))
-    metrics.append(Metric("trials_failed", float(n_failed), now, 0))
-    log_batch(client, parent_id, metrics=metrics)
-    client.log_text(parent_id, yaml.safe_dump(config.raw, sort_keys=False), "config.yaml")
-    client.log_dict(
-        parent_id, {"point": point.__dict__, "key": config.point_key(point)}, "point.json"
-    )
-    fig = point_figure(agg, point.label, config.metric)
-    client.log_figure(parent_id, fig, "learning_curve.png")
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    done = n_failed == 0 and len(curves) >= config.trials
-    client.set_terminated(parent_id, "FINISHED" if done else "FAILED")
-
-
-# -- reading back -----------------------------------------------------------------------
-
-
-def summary_rows(client, exp_id: str, metric: str | None = None) -> list[dict]:
-    """Per sweep point: trials and the median / quartiles of the final cost and metric."""
-    parents = search(client, [exp_id], f"tags.`{ROLE}` = 'point'")
-    children = search(client, [exp_id], f"tags.`{ROLE}` = 'trial'")
-    by_key: dict[str, list] = {}
-    failed: dict[str, int] = {}
-    limit = {p.data.tags.get(POINT_KEY): int(p.data.params.get("trials", 0)) for p in parents}
-    for child in children:
-        key = child.data.tags.get(POINT_KEY)
-        if int(child.data.tags.get("vip.trial", -1)) >= limit.get(key, 0):
-            continue  # beyond this config's trials (an earlier, larger run)
-        if child.info.status == "FINISHED":
-            by_key.setdefault(key, []).append(child)
-        elif child.info.status == "FAILED":
-            failed[key] = failed.get(key, 0) + 1
-    rows = []
-    for parent in parents:
-        key = parent.data.tags.get(POINT_KEY)
-        runs = by_key.get(key, [])
-        p = parent.data.params
-        row = {
-            "point": p.get("label", parent.info.run_name),
-            "learner": p.get("learner"),
-            "trials": len(runs),
-            "of": int(p.get("trials", 0)),
-            "failed": failed.get(key, 0),
-        }
-        names = ["cost"]
-        if runs:
-            names += sorted(
-                k[len("final_") :]
-                for k in runs[0].data.metrics
-                if k.startswith("final_") and k != "final_cost"
-            )
-        if metric:
-            names = ["cost"] + [metric] + [n for n in names[1:] if n != metric]
-        for name in names:
-            values = [r.data.metrics.get(f"final_{name}") for r in runs]
-            values = [v for v in values if v is not None]
-            if values:
-                q25, med, q75 = np.percentile(values, [25, 50, 75])
-            else:
-                q25 = med = q75 = float("nan")
-            row[f"{name}_median"], row[f"{name}_q25"], row[f"{name}_q75"] = med, q25, q75
-        rows.append(row)
-    rows.sort(key=lambda r: (np.isnan(r["cost_median"]), r["cost_median"]))
-    return rows

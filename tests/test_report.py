@@ -12,8 +12,8 @@ import yaml
 from click.testing import CliRunner
 from mlflow.tracking import MlflowClient
 
+from sweep import aggregates, tracking
 from sweep import config as cfg
-from sweep import tracking
 from sweep.cli import cli
 from sweep.report import render
 from sweep.report_data import Point, StoreReader, averaged_over_points, resolve_artifact_dir
@@ -81,10 +81,10 @@ def test_report_renders_the_store_and_its_numbers_are_the_stores(store, tmp_path
     assert (tmp_path / "docs" / "reproduction" / "figure3_cannon.png").stat().st_size > 10_000
     assert (tmp_path / "docs" / "reproduction" / "figure4a_two_link.png").stat().st_size > 10_000
     # the report's final median distance (from curve.json) is the one MLflow's final_distance
-    # metrics give (read independently by tracking.summary_rows)
+    # metrics give (read independently by aggregates.summary_rows)
     client = MlflowClient(tracking.default_tracking_uri(store))
     exp = client.get_experiment_by_name("fig3-cannon-smoke")
-    rows = {r["point"]: r for r in tracking.summary_rows(client, exp.experiment_id)}
+    rows = {r["point"]: r for r in aggregates.summary_rows(client, exp.experiment_id)}
     for label in ("VIP-M", "CRKR"):
         expected = f"| {label} | " in md and f"{rows[label]['distance_median']:.3g} ["
         assert expected and expected in md, (label, rows[label])

@@ -14,8 +14,8 @@ from mlflow.tracking import MlflowClient
 
 import plants
 from plants.cannon import Cannon
+from sweep import aggregates, tracking
 from sweep import config as cfg
-from sweep import tracking
 from sweep.runner import run_sweep
 from sweep.trial import run_trial, trial_seeds
 from tests.conftest import MlflowServer, RayCluster, run_cli
@@ -92,7 +92,8 @@ def test_layout_aggregates_and_bitwise_reproducibility(ray_client, tmp_path):
     for parent in parents:
         p = parent.data.params
         assert parent.info.status == "FINISHED"
-        assert (p["n_act"], p["P_z"], p["N"], p["trials"]) == ("5.0", "10.0", "200", "2")
+        # integral values as integers (n_act and P_z are declared float)
+        assert (p["n_act"], p["P_z"], p["N"], p["trials"]) == ("5", "10", "200", "2")
         assert p["projection"] == p["learner"][-1].upper()
         assert parent.data.tags["vip.version.ray"] == ray.__version__
         assert "vip.git_commit" in parent.data.tags
@@ -128,11 +129,10 @@ def test_layout_aggregates_and_bitwise_reproducibility(ray_client, tmp_path):
         assert parent.data.metrics["final_cost_median"] == pytest.approx(expected[-1])
         assert "final_distance_q75" in parent.data.metrics
 
-    rows = tracking.summary_rows(client, exp.experiment_id, "distance")
+    rows = aggregates.summary_rows(client, exp.experiment_id, "distance")
     assert [r["cost_median"] for r in rows] == sorted(r["cost_median"] for r in rows)
     assert all(r["trials"] == 2 and r["failed"] == 0 for r in rows)
-    (summary,) = runs(client, exp.experiment_id, "summary")
-    assert "learning_curves.png" in {a.path for a in client.list_artifacts(summary.info.run_id)}
+    assert runs(client, exp.experiment_id, "summary") == []  # no per-config summary run
     assert (tmp_path / "outputs" / "t.png").stat().st_size > 1000
 
 
@@ -254,22 +254,34 @@ def test_drake_plant_sweep_with_simulator_actors(ray_client, tmp_path):
 
 
 def test_cli_default_local_ray_compare_and_status(tmp_path):
-    """``vip-sweep run`` as users type it: its own local Ray, SQLite in the working dir."""
-    _, path = small_config(tmp_path, name="cli", trials=2)
+    """``vip-sweep run`` as users type it: its own local Ray, SQLite in the working dir;
+    ``compare --format csv|json`` carries every swept key as a typed column."""
+    _, path = small_config(tmp_path, name="cli", trials=1, sweep={"N": [200, 300]})
     out = run_cli(["run", str(path), "--workers", "2"], cwd=tmp_path)
     assert out.returncode == 0, out.stderr[-3000:]
-    assert "VIP-M" in out.stdout and "distance median" in out.stdout
+    assert "VIP-M N=200" in out.stdout and "distance median" in out.stdout
     assert "0 already finished in MLflow, running 4" in out.stderr
     assert (tmp_path / "mlflow.db").exists() and (tmp_path / "outputs" / "cli.png").exists()
 
     out = run_cli(["compare", "--format", "json"], cwd=tmp_path)
     rows = json.loads(out.stdout)
-    assert [r["point"] for r in rows] and all(r["trials"] == 2 for r in rows)
+    assert len(rows) == 4 and all(r["trials"] == 1 for r in rows)
     assert rows[0]["cost_median"] <= rows[1]["cost_median"]
+    by_point = {r["point"]: r for r in rows}
+    assert by_point["VIP-I N=300"]["N"] == 300  # an integer, not "300" or 300.0
+    assert by_point["VIP-I N=300"]["projection"] == "I"
+    assert by_point["VIP-M N=200"]["learner"] == "vip-m"
+    assert "n_act" not in by_point["VIP-M N=200"]  # the same at every point: not swept
     csv_out = run_cli(["compare", "--experiment", "cli", "--format", "csv"], cwd=tmp_path).stdout
-    assert csv_out.splitlines()[0].startswith("point,learner,trials")
+    header = csv_out.splitlines()[0].split(",")
+    assert header[:3] == ["point", "learner", "projection"] and "N" in header
+    assert header.index("N") < header.index("trials")
+    assert {line.split(",")[header.index("N")] for line in csv_out.splitlines()[1:]} == {
+        "200",
+        "300",
+    }
     status = run_cli(["status"], cwd=tmp_path).stdout
-    assert "cli: 2/2 points complete, 4/4 trials finished, 0 failed, 0 unfinished" in status
+    assert "cli: 4/4 points complete, 4/4 trials finished, 0 failed, 0 unfinished" in status
     again = run_cli(["run", str(path), "--workers", "2"], cwd=tmp_path)
     assert again.returncode == 0 and "4 already finished in MLflow, running 0" in again.stderr
 
