@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import ray
 from mlflow.exceptions import MlflowException
 
-from sweep import leases, local_ray, tracking
+from sweep import leases, local_ray, tracking, ui_view
 from sweep.aggregates import finalize_point, summary_rows
 from sweep.checkpoint import TrialCheckpoints
 from sweep.config import Config, Point
@@ -92,7 +92,9 @@ def run_sweep(
     local_ray.cleanup_dead_sessions(echo)
     client = tracking.open_store(tracking_uri)
     tags = {"vip.config": config.path, "vip.description": config.description}
-    exp_id = tracking.experiment_id(client, config.name, artifact_root=artifact_root, tags=tags)
+    exp_id = tracking.experiment_id(
+        client, config.name, artifact_root=artifact_root, tags={**tags, **ui_view.KIND_TAGS}
+    )
     for old in tracking.search(client, [exp_id], f"tags.`{tracking.ROLE}` = 'summary'"):
         client.delete_run(old.info.run_id)  # the per-config summary run of earlier versions
     owner = leases.new_owner()
@@ -120,6 +122,7 @@ def run_sweep(
             if disconnect is not None:
                 disconnect()
     rows = summary_rows(client, exp_id, config.metric)
+    ui_view.save_comparison_view(client, exp_id)
     plot, table = write_outputs(client, exp_id, config, states, rows, output_dir, store_dir)
     errors = execution.errors if execution else []
     by_others = execution.by_others if execution else 0

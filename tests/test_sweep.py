@@ -133,6 +133,7 @@ def test_layout_aggregates_and_bitwise_reproducibility(ray_client, tmp_path):
     assert [r["cost_median"] for r in rows] == sorted(r["cost_median"] for r in rows)
     assert all(r["trials"] == 2 and r["failed"] == 0 for r in rows)
     assert runs(client, exp.experiment_id, "summary") == []  # no per-config summary run
+    assert exp.tags["mlflow.experimentKind"] == "custom_model_development"
     assert (tmp_path / "outputs" / "t.png").stat().st_size > 1000
 
 
