@@ -30,8 +30,8 @@ def two_point_config(tmp_path, name, trials=3):
         "plant": {"name": "cannon"},
         "learner": {"name": "vip-i", "hyper": {"n_act": 5, "P_z": 10, "N": 300}},
         "sweep": {"n_act": [3, 5]},
-        "budget": {"episodes": 60},
-        "evaluation": {"every": 30, "n_eval": 5},
+        "budget": {"episodes": 40},
+        "evaluation": {"every": 20, "n_eval": 5},
         "metric": "distance",
     }
     path = tmp_path / f"{name}.yaml"

@@ -5,48 +5,34 @@ the comparison as Parallel Coordinates over the swept params."""
 
 from __future__ import annotations
 
-import html
 import os
 import re
-import shutil
 import signal
 import subprocess
-import tempfile
 
 import pytest
 from mlflow.tracking import MlflowClient
 
-from sweep import procs, tracking, ui_view
+from sweep import tracking, ui_view
+from tests.headless_chromium import CHROMIUM, Chromium
 from tests.test_processes import Ui, wait_for
 from tests.test_sweep import small_config, sweep
 
-CHROMIUM = shutil.which("chromium")
 pytestmark = pytest.mark.skipif(
     CHROMIUM is None,
     reason="headless Chromium is not installed (Debian package `chromium`; .ci/run installs it)",
 )
 
 
-def rendered_text(url: str, tmp_path, budget_ms: int) -> str:
-    """The DOM after ``budget_ms`` of virtual time, as text (scripts and styles dropped).
-
-    A fresh profile each time: the UI keeps its GenAI / Model training switch in
-    localStorage, so an old profile could make a link pass that a new user's would not."""
-    profile = tempfile.mkdtemp(prefix="chromium-", dir=tmp_path)
-    cmd = [
-        CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-        f"--user-data-dir={profile}", "--window-size=1920,1200",
-        f"--virtual-time-budget={budget_ms}", "--dump-dom", url,
-    ]  # fmt: skip
-    proc = subprocess.Popen(
-        cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, start_new_session=True
-    )
+def rendered_text(url: str, tmp_path, ready) -> str:
+    """The page's text once ``ready(text)`` holds (or after 120 s), in a browser with a
+    fresh profile: the UI keeps its GenAI / Model training switch in localStorage, so an
+    old profile could make a link pass that a new user's would not."""
+    browser = Chromium(tmp_path)
     try:
-        dom, _ = proc.communicate(timeout=180)
+        return browser.page_text(url, ready, timeout=120)
     finally:
-        procs.stop_group(proc, signal.SIGTERM, grace=5.0)
-    text = re.sub(r"<script.*?</script>|<style.*?</style>", " ", dom, flags=re.S)
-    return html.unescape(re.sub(r"\s+", " ", re.sub(r"<[^>]+>", " ", text)))
+        browser.stop()
 
 
 def test_the_printed_links_show_the_sweep_points_with_their_swept_params(ray_client, tmp_path):
@@ -75,7 +61,12 @@ def test_the_printed_links_show_the_sweep_points_with_their_swept_params(ray_cli
         )
         assert ui_view.VIEW_TAG in client.get_experiment(exp_id).tags
 
-        page = rendered_text(urls["table"], tmp_path, 20000)
+        names = [p.info.run_name for p in parents]
+        page = rendered_text(
+            urls["table"],
+            tmp_path,
+            lambda t: "Parameters" in t and "final_cost_median" in t and all(n in t for n in names),
+        )
         assert "Model training" in page and "Send your first trace" not in page, page[:2000]
         assert f"{len(parents)} matching runs" in page, page[:3000]
         for parent in parents:  # every sweep point, by name, with its swept values
@@ -89,11 +80,15 @@ def test_the_printed_links_show_the_sweep_points_with_their_swept_params(ray_cli
         for value in ("vip-i", "vip-m", "200", "300"):
             assert re.search(rf"\b{value}\b", page[page.index("Hide run") :])
 
-        chart = rendered_text(urls["chart"], tmp_path, 90000)
-        assert "Parallel Coordinates" in chart, chart[:3000]
-        assert "Sweep points" in chart
-        # the axes: the swept numeric param and the final cost (plotted as SVG text)
-        assert re.search(r"\bN\b", chart) and "final_cost_median" in chart
+        chart = rendered_text(
+            urls["chart"],
+            tmp_path,
+            lambda t: "final_cost_median" in t.partition("Parallel Coordinates")[2],
+        )
+        assert "Sweep points" in chart and "Parallel Coordinates" in chart, chart[:3000]
+        # its axes, drawn as SVG text: the swept numeric param and the final cost
+        card = chart.partition("Parallel Coordinates")[2].partition("Add section")[0]
+        assert re.search(r"\bN\b", card) and "final_cost_median" in card, card
     finally:
         if ui.proc.poll() is None:
             ui.proc.send_signal(signal.SIGTERM)
