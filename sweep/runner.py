@@ -181,16 +181,11 @@ class _Execution:
 
     def __init__(self, client, exp_id, config, states, owner, heartbeat, uri, cap, echo):
         self.client, self.exp_id, self.config, self.states = client, exp_id, config, states
-        self.owner, self.heartbeat, self.uri, self.cap, self.echo = (
-            owner,
-            heartbeat,
-            uri,
-            cap,
-            echo,
-        )
+        self.owner, self.heartbeat, self.uri = owner, heartbeat, uri
+        self.cap, self.echo = cap, echo
         self.queue: deque = deque()
         self.running: dict = {}  # ObjectRef -> (job, placement group)
-        self.elsewhere: dict = {}  # (point key, index) -> (job, the holder's run id)
+        self.elsewhere: dict = {}  # (point key, index) -> (job, the holder's run)
         self.errors: list[str] = []
         self.ran = self.by_others = 0
         self.progress = self.board = None
@@ -198,7 +193,8 @@ class _Execution:
     def run(self, jobs, show_progress: bool) -> None:
         # claim no more trials than the cluster runs at once: another driver of the same
         # config shares the rest
-        self.cap = self.cap or check_capacity(self.config)
+        capacity = check_capacity(self.config)  # refuses a trial larger than the cluster
+        self.cap = self.cap or capacity
         if show_progress:
             self.progress, self.board = Progress(len(jobs)), ProgressBoard.remote()
         self.queue.extend(jobs)
