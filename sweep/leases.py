@@ -112,10 +112,15 @@ class Claim:
     stale: list  # runs of the key that are not live (dead claimants, half-written runs)
 
 
-def claim(client, search, create, owner: str, *, expires: bool = True, attempts: int = 60) -> Claim:
+def claim(client, search, create, owner: str, *, expires: bool = True, timeout=None) -> Claim:
     """Claim the key whose runs ``search()`` returns; ``create(tags)`` makes our run with
-    the lease tags given. See the module docstring for the protocol."""
-    for attempt in range(attempts):
+    the lease tags given. See the module docstring for the protocol. Rivals that are still
+    claiming are waited for up to ``timeout`` (default: longer than a lease, so that a
+    claimant that died before it settled has expired by then)."""
+    timeout = timeout if timeout is not None else 1.5 * lease_seconds() + 30
+    deadline = time.monotonic() + timeout
+    attempt = 0
+    while True:
         runs = search()
         now = time.time()
         live = [r for r in runs if is_live(r, now, expires)]
@@ -136,9 +141,11 @@ def claim(client, search, create, owner: str, *, expires: bool = True, attempts:
             holders = sorted((r for r in rivals if taken(r)), key=_order)
             if holders:
                 return Claim(None, holders[0], [])
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"no claim settled in {timeout:.0f} s (rivals kept claiming)")
         # only rivals that are still claiming: let them settle, then look again
-        time.sleep(random.uniform(0.05, 0.3) * min(attempt + 1, 8))
-    raise RuntimeError(f"no claim settled after {attempts} attempts (store overloaded?)")
+        attempt += 1
+        time.sleep(random.uniform(0.05, 0.3) * min(attempt, 8))
 
 
 def _order(run):

@@ -172,10 +172,10 @@ def test_a_live_claim_is_not_taken_and_a_lost_race_withdraws(tmp_path):
     second = leases.claim(client, current, create, "b")
     assert second.run_id is None and second.holder.info.run_id == first.run_id
     assert len(current()) == 1  # the loser left no run behind
-    # a rival that is still claiming: we wait for it to settle (and give up after `attempts`)
+    # a rival that is still claiming: we wait for it to settle (and give up after `timeout`)
     client.set_tag(first.run_id, leases.LEASE, "claiming")
     with pytest.raises(RuntimeError, match="no claim settled"):
-        leases.claim(client, current, create, "b", attempts=2)
+        leases.claim(client, current, create, "b", timeout=1)
     assert [r.info.run_id for r in current()] == [first.run_id]
     # its owner died (lease expired): the next claimant takes over
     client.set_tag(first.run_id, leases.HEARTBEAT, "0")
