@@ -1,13 +1,24 @@
 # A sweep against a Ray cluster and an MLflow tracking server, all from the vip image.
-#   export RAY_AUTH_TOKEN=$(openssl rand -hex 32)     # Ray 2.61 clusters use token auth
-#   docker compose -f docker/compose.yaml up --build --scale ray-worker=2 sweep
+# From the repository root (the README's Docker section has the same commands, and timings):
+#   docker/build-image                                   # or: docker compose -f docker/compose.yaml build
+#   export RAY_AUTH_TOKEN=$(openssl rand -hex 32)        # Ray 2.61 clusters use token auth
+#   mkdir -p results && export VIP_UID=$(id -u) VIP_GID=$(id -g)   # the sweep writes results/ as you
+#   docker compose -f docker/compose.yaml up -d          # server, head, RAY_WORKERS workers, then the sweep
+#   docker compose -f docker/compose.yaml logs -f sweep  # until it prints the table; exit code:
+#   docker compose -f docker/compose.yaml wait sweep
 #   open http://localhost:5000 (MLflow UI) and http://localhost:8265 (Ray dashboard)
-# Another config: SWEEP_CONFIG=configs/sweep_cannon_smoke.yaml docker compose ... up sweep
+#   docker compose -f docker/compose.yaml down -v        # -v also deletes the MLflow volume
+# One host without a bridge network: add `-f docker/compose.host.yaml` after this file.
+# Variables: RAY_WORKERS (worker containers, default 2; the only knob for the count), WORKER_CPUS
+# (per worker, 2), HEAD_CPUS (trials on the head, 0), SWEEP_CONFIG, VIP_IMAGE, VIP_GIT_COMMIT (build).
 name: vip
 
 x-vip: &vip
-  image: vip:latest
-  build: {context: .., dockerfile: docker/Dockerfile}
+  image: ${VIP_IMAGE:-vip:latest}
+  build:
+    context: ..
+    dockerfile: docker/Dockerfile
+    args: {VIP_GIT_COMMIT: "${VIP_GIT_COMMIT:-unknown}"}
   shm_size: 2gb
   environment: &env
     RAY_AUTH_MODE: token
@@ -18,14 +29,19 @@ services:
   mlflow:
     <<: *vip
     entrypoint: ["mlflow", "server"]
+    # --serve-artifacts: runs get mlflow-artifacts:/ URIs and every client (the workers, the
+    # host's browser or MlflowClient) up- and downloads artifacts through this server, so no
+    # path inside a container ever ends up in the store.
     command:
-      - --backend-store-uri=sqlite:////results/mlflow/mlflow.db
-      - --artifacts-destination=/results/mlflow/artifacts
+      - --backend-store-uri=sqlite:////mlflow/mlflow.db
+      - --serve-artifacts
+      - --artifacts-destination=/mlflow/artifacts
       - --host=0.0.0.0
       - --port=5000
       - --allowed-hosts=mlflow,mlflow:5000,localhost,localhost:5000,127.0.0.1,127.0.0.1:5000
-    user: root            # the named volume is root-owned when first created
-    volumes: ["mlflow-data:/results/mlflow"]
+    # A named volume is created root-owned, empty, at first use: Docker copies the image's
+    # /mlflow (owned by vip, made in the Dockerfile) into it, so the server needs no root.
+    volumes: ["mlflow-data:/mlflow"]
     ports: ["5000:5000"]
     healthcheck:
       test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://localhost:5000/health')"]
@@ -35,8 +51,9 @@ services:
   ray-head:
     <<: *vip
     entrypoint: ["ray", "start"]
+    # HEAD_CPUS=0: the head schedules and keeps the cluster state; trials run on the workers.
     command: ["--head", "--block", "--port=6379", "--dashboard-host=0.0.0.0",
-              "--num-cpus=${HEAD_CPUS:-1}"]
+              "--num-cpus=${HEAD_CPUS:-0}"]
     ports: ["8265:8265"]
     healthcheck:
       test: ["CMD", "ray", "health-check", "--address=localhost:6379"]
@@ -47,8 +64,16 @@ services:
     <<: *vip
     entrypoint: ["ray", "start"]
     command: ["--block", "--address=ray-head:6379", "--num-cpus=${WORKER_CPUS:-2}"]
+    environment:
+      <<: *env
+      RAY_DASHBOARD: ray-head:8265
+    # Healthy once this container's raylet is ALIVE in the cluster (joined), not merely started.
+    healthcheck:
+      test: ["CMD", "python", "/app/docker/node_joined.py"]
+      interval: 5s
+      retries: 30
     depends_on: {ray-head: {condition: service_healthy}}
-    deploy: {replicas: 2}
+    deploy: {replicas: "${RAY_WORKERS:-2}"}
 
   sweep:
     <<: *vip
@@ -59,14 +84,18 @@ services:
         ray start --address=ray-head:6379 --num-cpus=0 &&
         exec vip-sweep run ${SWEEP_CONFIG:-configs/cannon_fig3_smoke.yaml}
         --ray-address=ray-head:6379 --tracking-uri=http://mlflow:5000
+    # outputs/ (PNG, CSV) go to the bind mount below, written as the host user: make the folder
+    # first (`mkdir -p results`); Docker would otherwise create it owned by root.
+    user: "${VIP_UID:-1000}:${VIP_GID:-1000}"
     environment:
       <<: *env
-      VIP_STORE: /results     # outputs/ (PNG, CSV) go to the bind mount below
-    volumes: ["../results:/results"]
+      VIP_STORE: /results
+    volumes:
+      - {type: bind, source: ../results, target: /results, bind: {create_host_path: false}}
     depends_on:
       mlflow: {condition: service_healthy}
       ray-head: {condition: service_healthy}
-      ray-worker: {condition: service_started}
+      ray-worker: {condition: service_healthy}
 
 volumes:
   mlflow-data:

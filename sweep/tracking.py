@@ -22,6 +22,7 @@ from __future__ import annotations
 import functools
 import importlib.metadata
 import json
+import os
 import subprocess
 import tempfile
 import time
@@ -54,9 +55,12 @@ def provenance_tags() -> dict[str, str]:
         except importlib.metadata.PackageNotFoundError:
             tags[f"vip.version.{dist}"] = "not installed"
     root = Path(__file__).resolve().parent.parent
-    tags["vip.git_commit"] = _git(root, "rev-parse", "HEAD") or "none (no commit)"
+    # no checkout (the Docker image): the commit the image was built from (docker/Dockerfile)
+    baked = os.environ.get("VIP_GIT_COMMIT")
+    tags["vip.git_commit"] = _git(root, "rev-parse", "HEAD") or baked or "none (no commit)"
     status = _git(root, "status", "--porcelain", "--untracked-files=no")
-    tags["vip.git_dirty"] = "unknown" if status is None else str(bool(status.strip())).lower()
+    dirty = os.environ.get("VIP_GIT_DIRTY", "unknown")
+    tags["vip.git_dirty"] = dirty if status is None else str(bool(status.strip())).lower()
     return tags
 
 
