@@ -6,11 +6,12 @@
 #   docker compose -f docker/compose.yaml up -d          # server, head, RAY_WORKERS workers, then the sweep
 #   docker compose -f docker/compose.yaml logs -f sweep  # until it prints the table; exit code:
 #   docker compose -f docker/compose.yaml wait sweep
-#   open http://localhost:5000 (MLflow UI) and http://localhost:8265 (Ray dashboard)
+#   open http://localhost:5000 (MLflow UI; the image has no Ray dashboard: ray[tune], not ray[default])
 #   docker compose -f docker/compose.yaml down -v        # -v also deletes the MLflow volume
 # One host without a bridge network: add `-f docker/compose.host.yaml` after this file.
 # Variables: RAY_WORKERS (worker containers, default 2; the only knob for the count), WORKER_CPUS
-# (per worker, 2), HEAD_CPUS (trials on the head, 0), SWEEP_CONFIG, VIP_IMAGE, VIP_GIT_COMMIT (build).
+# (per worker, 2), HEAD_CPUS (trials on the head, 0), SWEEP_CONFIG, VIP_RESULTS (host folder for
+# outputs/, default results/), VIP_IMAGE, VIP_GIT_COMMIT (build).
 name: vip
 
 x-vip: &vip
@@ -52,9 +53,7 @@ services:
     <<: *vip
     entrypoint: ["ray", "start"]
     # HEAD_CPUS=0: the head schedules and keeps the cluster state; trials run on the workers.
-    command: ["--head", "--block", "--port=6379", "--dashboard-host=0.0.0.0",
-              "--num-cpus=${HEAD_CPUS:-0}"]
-    ports: ["8265:8265"]
+    command: ["--head", "--block", "--port=6379", "--num-cpus=${HEAD_CPUS:-0}"]
     healthcheck:
       test: ["CMD", "ray", "health-check", "--address=localhost:6379"]
       interval: 5s
@@ -64,9 +63,6 @@ services:
     <<: *vip
     entrypoint: ["ray", "start"]
     command: ["--block", "--address=ray-head:6379", "--num-cpus=${WORKER_CPUS:-2}"]
-    environment:
-      <<: *env
-      RAY_DASHBOARD: ray-head:8265
     # Healthy once this container's raylet is ALIVE in the cluster (joined), not merely started.
     healthcheck:
       test: ["CMD", "python", "/app/docker/node_joined.py"]
@@ -91,7 +87,7 @@ services:
       <<: *env
       VIP_STORE: /results
     volumes:
-      - {type: bind, source: ../results, target: /results, bind: {create_host_path: false}}
+      - {type: bind, source: "${VIP_RESULTS:-../results}", target: /results, bind: {create_host_path: false}}
     depends_on:
       mlflow: {condition: service_healthy}
       ray-head: {condition: service_healthy}
