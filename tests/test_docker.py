@@ -146,7 +146,8 @@ def wait_sweep(stack) -> str:
     """Block until the sweep container ends; its exit code must be 0; returns its log."""
     out = stack.compose("wait", "sweep", check=False, timeout=SWEEP_TIMEOUT_S)
     logs = stack.compose("logs", "--no-color", "sweep", check=False).stdout
-    assert out.returncode == 0 and out.stdout.strip() == "0", (
+    code = re.search(r"exited with status code (\d+)", out.stdout)  # compose 2.40's words
+    assert out.returncode == 0 and (code is None or code.group(1) == "0"), (
         f"the sweep container exited {out.stdout.strip()!r}:\n{logs[-4000:]}\n{out.stderr}"
     )
     return logs
@@ -213,6 +214,7 @@ def test_killed_worker_container_every_trial_once(stack):
         time.sleep(0.5)
     busy = running_trials(victim)
     run("docker", "kill", victim)
+    killed_at = time.monotonic()
     state = json.loads(run("docker", "inspect", victim, "--format", "{{json .State}}").stdout)
     assert not state["Running"] and state["ExitCode"] == 137, state
     wait_sweep(stack)
@@ -225,6 +227,10 @@ def test_killed_worker_container_every_trial_once(stack):
     )
     assert {t.info.status for t in trials} == {"FINISHED"}
     on_survivor = sum(t.data.tags["vip.node_id"] == survivor_node for t in trials)
+    print(
+        f"killed {victim} running {busy} trials; the sweep ended {time.monotonic() - killed_at:.0f}"
+        f" s later, {on_survivor} of {N_TRIALS} trials on {survivor}"
+    )
     # the trials the victim was running when it died were rerun on the survivor
     assert on_survivor >= busy, (on_survivor, busy)
 
@@ -236,10 +242,11 @@ def test_results_folder_must_exist(tmp_path):
     stack = Stack(tmp_path / "unused")
     stack.env["VIP_RESULTS"] = str(missing)
     try:
+        # (compose 2.40.3 exits 0 here all the same; the container is never started)
         out = stack.compose("up", "--no-deps", "-d", "sweep", check=False)
-        assert out.returncode != 0
         assert "bind source path does not exist" in out.stderr, out.stderr
         assert not missing.exists()
+        assert stack.containers(all_=False) == []
     finally:
         stack.down()
 
@@ -247,6 +254,7 @@ def test_results_folder_must_exist(tmp_path):
 def test_file_store_from_a_container_opens_on_the_host(tmp_path):
     """A store written at /results in a container opens on the host, artifacts included,
     after ``vip-sweep relocate`` (its artifact URIs were file:///results/...)."""
+    from mlflow.exceptions import MlflowException
     from mlflow.tracking import MlflowClient
 
     from sweep import tracking
@@ -263,7 +271,7 @@ def test_file_store_from_a_container_opens_on_the_host(tmp_path):
     exp = client.get_experiment_by_name("fig3-cannon-smoke")
     point = tracking.search(client, [exp.experiment_id], "tags.`vip.role` = 'point'")[0]
     assert point.info.artifact_uri.startswith("file:///results/"), point.info.artifact_uri
-    with pytest.raises(Exception):  # noqa: B017 - MLflow raises OSError or MlflowException
+    with pytest.raises(MlflowException, match="learning_curve.png"):  # no /results on the host
         client.download_artifacts(point.info.run_id, "learning_curve.png", str(tmp_path))
 
     out = run(str(VENV_BIN / "vip-sweep"), "relocate", "--store", str(results))
