@@ -1,10 +1,11 @@
 # vip-sweep in a container: Debian 12's Python 3.11, the lock file's runtime packages, a non-root user.
 #   build:  docker build -f docker/Dockerfile -t vip --build-arg VIP_GIT_COMMIT=$(git rev-parse HEAD) .
 #           (from the repository root; here, without an engine: docker/build-image, which does the same)
-#   run:    mkdir -p results && docker run --rm --shm-size=2g -v "$PWD/results:/results" vip run configs/cannon_fig3_smoke.yaml
+#   run:    mkdir -p results && docker run --rm --shm-size=2g --user $(id -u):$(id -g) \
+#             -v "$PWD/results:/results" vip run configs/cannon_fig3_smoke.yaml
 # The MLflow store (mlflow.db + mlruns/) and outputs/ go to /results (VIP_STORE), so mount a volume there;
-# on the host, `vip-sweep relocate results` then points the store's artifact URIs at results/mlruns.
-# Lean: no git, no compiler, no pip cache, no test/lint tools (pytest, hypothesis, ruff), no packages' tests/.
+# on the host, `vip-sweep relocate --store results` then points the store's artifact URIs at results/mlruns.
+# Lean: no git, no apt or pip cache, no test/lint tools (pytest, hypothesis, ruff), no packages' tests/.
 FROM docker.io/library/debian:bookworm-slim
 
 # procps: `ps` to look into a running node; no git (the commit comes in as a build argument).
