@@ -11,7 +11,7 @@
 # One host without a bridge network: add `-f docker/compose.host.yaml` after this file.
 # Variables: RAY_WORKERS (worker containers, default 2; the only knob for the count), WORKER_CPUS
 # (per worker, 2), HEAD_CPUS (trials on the head, 0), SWEEP_CONFIG, VIP_RESULTS (host folder for
-# outputs/, default results/), VIP_IMAGE, VIP_GIT_COMMIT (build).
+# outputs/, default results/), MLFLOW_ALLOWED_HOSTS, VIP_IMAGE, VIP_GIT_COMMIT (build).
 name: vip
 
 x-vip: &vip
@@ -39,7 +39,8 @@ services:
       - --artifacts-destination=/mlflow/artifacts
       - --host=0.0.0.0
       - --port=5000
-      - --allowed-hosts=mlflow,mlflow:5000,localhost,localhost:5000,127.0.0.1,127.0.0.1:5000
+      # the Host headers the server answers; a browser at another name adds it (H,H:5000)
+      - --allowed-hosts=mlflow,mlflow:5000,localhost,localhost:5000,127.0.0.1,127.0.0.1:5000${MLFLOW_ALLOWED_HOSTS:+,$MLFLOW_ALLOWED_HOSTS}
     # A named volume is created root-owned, empty, at first use: Docker copies the image's
     # /mlflow (owned by vip, made in the Dockerfile) into it, so the server needs no root.
     volumes: ["mlflow-data:/mlflow"]
