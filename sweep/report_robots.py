@@ -75,13 +75,23 @@ def figure_4(ctx: Context, which: str) -> str:
     plots.save(plots.curves_figure(panels, f"Figure {which}: 2-link, {FORCE[which]}"), path)
     final = {k: v.final[0] for k, v in lines.items()}
     order = " < ".join(sorted(final, key=final.get))
+    # like with like: evaluated policy means against each other; CMA-ES's best training
+    # episode so far (the paper's curve) is one explored episode, so it gets its own check
+    best = {k: v for k, v in final.items() if k.endswith("best so far")}
+    evaluated = {k: v for k, v in final.items() if k not in best}
+    best_so_far = min(best.values()) if best else np.nan
     if which == "4a":
-        ok = "VIP-full" in final and final["VIP-full"] == min(final.values())
-        check = f"VIP-full lowest: {yes(ok)}"
+        ok = "VIP-full" in evaluated and evaluated["VIP-full"] == min(evaluated.values())
+        check = f"VIP-full lowest of the evaluated policies: {yes(ok)}"
+        if best:
+            vip = evaluated.get("VIP-full", np.nan)
+            check += f"; below CMA-ES's best so far: {yes(vip < best_so_far)}"
     else:
-        vip = final.get("VIP-diag", np.nan)
-        cm = [v for k, v in final.items() if k.startswith("CMA-ES")]
-        check = f"VIP-diag below CMA-ES: {yes(bool(cm) and vip < min(cm))}"
+        vip = evaluated.get("VIP-diag", np.nan)
+        cm = [v for k, v in evaluated.items() if k.startswith("CMA-ES")]
+        check = f"VIP-diag below CMA-ES's mean: {yes(bool(cm) and vip < min(cm))}"
+        if best:
+            check += f"; below its best so far: {yes(vip < best_so_far)}"
         a = ctx.exp("4a")
         a_line = None if a is None else line("VIP-diag", a.by_variant().get("VIP-diag", []), "cost")
         if a_line is not None:
@@ -106,6 +116,8 @@ def figure_5a(ctx: Context) -> str:
     cost = {v: line(v, pts, "cost") for v, pts in variants.items()}
     succ = {v: line(v, pts, "success") for v, pts in variants.items()}
     cost = {k: v for k, v in cost.items() if v is not None}
+    if not cost:  # the experiment exists, no trial has finished yet
+        return ctx.not_run("5a", paper, "5a")
     panels = [
         {
             "ylabel": "cost (median, 25-75 %)",
@@ -159,14 +171,22 @@ def figure_5b(ctx: Context) -> str:
     exp = ctx.exp("5b")
     if exp is None:
         return ctx.not_run("5b", paper, "5b")
-    pts = exp.points
-    s, c = line("VIP-diag", pts, "success"), line("VIP-diag", pts, "cost")
+    # the headline is VIP's line; the peers (C-REPS, C-CMA-ES variants) are lines of their
+    # own, never averaged into it (line() averages the points it is given)
+    variants = exp.by_variant()
+    vip_name = next((v for v, pts in variants.items() if pts[0].learner == "vip-i"), None)
+    if vip_name is None:
+        return ctx.not_run("5b", paper, "5b")
+    s, c = line(vip_name, variants[vip_name], "success"), line(vip_name, variants[vip_name], "cost")
     if s is None:
         return ctx.not_run("5b", paper, "5b")
+    peers = {v: line(v, pts, "success") for v, pts in variants.items() if v != vip_name}
+    peers = {v: x for v, x in peers.items() if x is not None}
     panels = [
         {
             "ylabel": "balanced (fraction of the 16 evaluation pushes)",
-            "lines": [(s.episodes, s.agg, s.legend("almost all"), "-")],
+            "lines": [(s.episodes, s.agg, s.legend("almost all"), "-")]
+            + [(x.episodes, x.agg, x.legend(), "--") for x in peers.values()],
             "hlines": [(0.9, "90 %")],
             "fraction": True,
         }
@@ -190,7 +210,7 @@ def figure_5b(ctx: Context) -> str:
         "success over the evaluation situations (16 draws of the 16 push directions, with "
         "replacement, each with its +-2.5 N s noise; fixed for every evaluation), median over "
         "trials. So it estimates, not counts, the fraction of the 16 forces balanced.\n\n"
-        + lines_table([s], {}, "balanced")
+        + lines_table([s, *peers.values()], {}, "balanced")
     )
 
 

@@ -34,6 +34,7 @@ from mlflow.utils.validation import MAX_METRICS_PER_BATCH, MAX_PARAMS_TAGS_PER_B
 from sweep.code_version import TAG as CODE_TAG
 from sweep.code_version import code_version
 
+CODE_PATHS = ("vip", "plants", "sweep", "configs", "pyproject.toml", "requirements.lock")
 ROLE = "vip.role"
 POINT_KEY = "vip.point_key"
 TRIAL_KEY = "vip.trial_key"
@@ -76,7 +77,9 @@ def provenance_tags() -> dict[str, str]:
     baked = os.environ.get("VIP_GIT_COMMIT")
     tags["vip.git_commit"] = _git(root, "rev-parse", "HEAD") or baked or "none (no commit)"
     tags[CODE_TAG] = code_version()  # what resume compares (sweep.stale)
-    status = _git(root, "status", "--porcelain", "--untracked-files=no")
+    # dirty means changed code or configs; the committed results store (results/, docs/)
+    # changes under every run that writes into it, which says nothing about the code
+    status = _git(root, "status", "--porcelain", "--untracked-files=no", "--", *CODE_PATHS)
     dirty = os.environ.get("VIP_GIT_DIRTY", "unknown")
     tags["vip.git_dirty"] = dirty if status is None else str(bool(status.strip())).lower()
     return tags
