@@ -122,19 +122,19 @@ def test_a_dead_claimants_lease_expires_and_its_trial_is_taken_over(
     """A trial held by a driver on another host that stops beating: this driver waits for
     the lease to expire (VIP_LEASE_S), deletes the dead claim and runs the trial."""
     monkeypatch.setenv("VIP_LEASE_S", "4")
-    config, _ = two_point_config(tmp_path, "stale", trials=2)
+    config, _ = two_point_config(tmp_path, "stale", trials=1)
     uri = tracking.default_tracking_uri(tmp_path)
     client = MlflowClient(uri)
     exp_id = tracking.experiment_id(client, config.name, artifact_root=tmp_path / "mlruns")
     point = config.points[0]
     dead = "elsewhere.example/4242/1/deadbeef"  # another host: only the heartbeat tells
     parent_id = ensure_parent(client, exp_id, config, point, dead)
+    beat = time.time()
     stale = tracking.create_trial_run(
-        client, exp_id, parent_id, config, point, 1,
-        {leases.LEASE: "held", leases.OWNER: dead, leases.HEARTBEAT: repr(time.time())},
+        client, exp_id, parent_id, config, point, 0,
+        {leases.LEASE: "held", leases.OWNER: dead, leases.HEARTBEAT: repr(beat)},
     )  # fmt: skip
     messages = []
-    started = time.time()
     report = run_sweep(
         config,
         tracking_uri=uri,
@@ -145,14 +145,16 @@ def test_a_dead_claimants_lease_expires_and_its_trial_is_taken_over(
         show_progress=False,
     )
     assert any("is run by elsewhere.example/4242" in m for m in messages), messages
-    assert time.time() - started >= 4  # it waited for the lease, not less
-    assert (report.ran, report.failed) == (4, 0)
+    assert (report.ran, report.failed) == (2, 0)
     assert client.get_run(stale).info.lifecycle_stage == "deleted"
     children = tracking.search(client, [exp_id], "tags.`vip.role` = 'trial'")
     assert sorted(c.data.tags["vip.trial_key"] for c in children) == sorted(
-        tracking.trial_key(config, p, i) for p in config.points for i in range(2)
+        tracking.trial_key(config, p, 0) for p in config.points
     )
     assert all(c.info.status == "FINISHED" for c in children)
+    (taken,) = [c for c in children if c.data.tags["vip.trial_key"].endswith("-0000")
+                and c.data.tags["vip.point_key"] == config.point_key(point)]  # fmt: skip
+    assert taken.info.start_time >= (beat + 4) * 1000  # claimed once the lease had expired
 
 
 def test_a_live_claim_is_not_taken_and_a_lost_race_withdraws(tmp_path):
