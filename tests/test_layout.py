@@ -12,7 +12,7 @@ from tests.conftest import ROOT
 
 PACKAGES = ("vip", "plants", "sweep")
 # being split on the `sweeps` branch; the test below fails once they are, to drop them here
-PENDING_SPLIT = {"sweep/runner.py", "sweep/tracking.py", "sweep/cli.py"}
+PENDING_SPLIT: set[str] = set()  # modules over the limit with a split under way (none now)
 
 
 def modules() -> dict[str, object]:

@@ -237,8 +237,8 @@ class VIP(HistoryLearner):
     ``optimizer`` "gd" (the paper's, ``n_opt_iter`` = 10) or "lbfgs" (default 50
     iterations); ``target_weights`` "model" or "v" (default: "model" for I, "v" for M);
     ``warm_start`` "target" or "weights"; ``line_search`` "double" (default, the rule the
-    published results were computed with) or "adaptive" (fewer objective evaluations,
-    :data:`vip.optimize.LINE_SEARCHES`). ``ask`` and ``policies`` compute the policies of
+    published results were computed with), "adaptive" (fewer objective evaluations) or
+    "bb" (the Barzilai-Borwein step, fewest; :data:`vip.optimize.LINE_SEARCHES`). ``ask`` and ``policies`` compute the policies of
     all situations of a call as one batched problem (:mod:`vip.batch_policy`), ``policy``
     one at a time with the sequential reference; the two agree to rounding.
     The rest are the decisions documented in the module docstring. ``last_policy``
