@@ -238,9 +238,10 @@ class VIP(HistoryLearner):
     iterations); ``target_weights`` "model" or "v" (default: "model" for I, "v" for M);
     ``warm_start`` "target" or "weights"; ``line_search`` "double" (default, the rule the
     published results were computed with), "adaptive" (fewer objective evaluations) or
-    "bb" (the Barzilai-Borwein step, fewest; :data:`vip.optimize.LINE_SEARCHES`). ``ask`` and ``policies`` compute the policies of
-    all situations of a call as one batched problem (:mod:`vip.batch_policy`), ``policy``
-    one at a time with the sequential reference; the two agree to rounding.
+    "bb" (the Barzilai-Borwein step, fewest; :data:`vip.optimize.LINE_SEARCHES`). ``ask``
+    and ``policies`` compute the policies of all situations of a call as one batched
+    problem (:mod:`vip.batch_policy`), ``policy`` one at a time with the sequential
+    reference; the two agree to rounding.
     The rest are the decisions documented in the module docstring. ``last_policy``
     keeps the :class:`PolicyResult` of the latest computation.
     """
