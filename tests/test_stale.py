@@ -12,7 +12,7 @@ import yaml
 from mlflow.tracking import MlflowClient
 
 from sweep import config as cfg
-from sweep import stale, tracking
+from sweep import point_runs, stale, tracking
 from sweep.code_version import TAG as CODE_TAG
 from sweep.code_version import code_version
 from sweep.runner import run_sweep
@@ -176,5 +176,5 @@ def test_the_shipped_store_needs_reuse_stale_once(tmp_path):
     assert info.value.args[0].count("(20 finished trials)") == 4
     assert stale.check(client, exp_id, config, "reuse", echo=lambda m: None) == 80
     for point in config.points:
-        assert set(tracking.finished_trials(client, exp_id, config, point)) == set(range(20))
+        assert set(point_runs.finished_trials(client, exp_id, config, point)) == set(range(20))
     assert stale.check(client, exp_id, config) == 0  # migrated once, nothing stale left
