@@ -5,8 +5,8 @@ import pickle
 import numpy as np
 import pytest
 
-import plants
 import vip
+from tests.test_learners import run  # ask/tell batches on the Cannon
 from vip import params as hp
 from vip.base import Learner
 
@@ -26,18 +26,6 @@ CHANGED = {
 
 def make(name, seed=0, **kw):
     return vip.make_learner(name, context_dim=2, param_dim=2, seed=seed, **kw)
-
-
-def run(learner, n_batches=4, batch=10):
-    plant = plants.make("cannon")
-    rng = np.random.default_rng(0)
-    out = []
-    for _ in range(n_batches):
-        contexts = plant.sample_contexts(batch, rng)
-        params = learner.ask(contexts)
-        out.append(params)
-        learner.tell(contexts, params, plant.evaluate(contexts, params).cost)
-    return np.concatenate(out)
 
 
 def test_every_learner_declares_its_parameters():
@@ -67,16 +55,17 @@ def test_get_params_stores_arguments_unchanged_and_fills_defaults(name):
 @pytest.mark.parametrize("name", ALL)
 def test_clone_and_set_params_round_trip(name):
     learner = make(name, seed=3, **CHANGED[name])
-    reference = run(learner)
+    reference = run(learner, n_batches=4)
     twin = learner.clone()
     assert twin is not learner and twin.get_params() == learner.get_params()
-    np.testing.assert_array_equal(run(twin), reference)  # unfitted: learns the same again
+    # unfitted: learns the same again
+    np.testing.assert_array_equal(run(twin, n_batches=4), reference)
     rebuilt = type(learner)(2, 2, 3, **learner.get_params())
-    np.testing.assert_array_equal(run(rebuilt), reference)
+    np.testing.assert_array_equal(run(rebuilt, n_batches=4), reference)
     # set_params back and forth: a fresh learner with the new values
     other = make(name, seed=3).set_params(**CHANGED[name])
     assert other.get_params() == learner.get_params()
-    np.testing.assert_array_equal(run(other), reference)
+    np.testing.assert_array_equal(run(other, n_batches=4), reference)
     assert pickle.loads(pickle.dumps(learner)).get_params().keys() == learner.get_params().keys()
 
 

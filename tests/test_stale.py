@@ -15,8 +15,8 @@ from sweep import config as cfg
 from sweep import point_runs, stale, tracking
 from sweep.code_version import TAG as CODE_TAG
 from sweep.code_version import code_version
-from sweep.runner import run_sweep
 from tests.conftest import ROOT, run_cli
+from tests.test_sweep import sweep  # the real runner on a tmp store
 
 BASE = {
     "name": "stale",
@@ -35,21 +35,6 @@ def load(tmp_path, **hyper):
     path = tmp_path / "stale.yaml"
     path.write_text(yaml.safe_dump(data))
     return cfg.load(path)
-
-
-def sweep(config, tmp_path, **kw):
-    uri = tracking.default_tracking_uri(tmp_path)
-    report = run_sweep(
-        config,
-        tracking_uri=uri,
-        artifact_root=tmp_path / "mlruns",
-        output_dir=tmp_path / "outputs",
-        store_dir=tmp_path,
-        echo=lambda m: None,
-        show_progress=False,
-        **kw,
-    )
-    return report, MlflowClient(uri)
 
 
 def finished(client, exp_id):

@@ -118,10 +118,9 @@ def barzilai_borwein(s: np.ndarray, y: np.ndarray, fallback):
     per I-projection of 10 iterations where "double" needs 20 and 23, and ends at a lower
     KL (0.077 against 0.080 on the Cannon, 0.128 against 0.142 on the 2-link)."""
     sy = np.einsum("...n,...n->...", s, y)
-    ss = np.einsum("...n,...n->...", s, s)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = sy / np.einsum("...n,...n->...", y, y)
-    good = np.isfinite(t) & (sy > 0.0) & (ss > 0.0)
+    good = np.isfinite(t) & (sy > 0.0)  # s.y > 0 implies s != 0 and y != 0
     return np.where(good, t, fallback) if np.ndim(good) else (float(t) if good else fallback)
 
 
