@@ -9,7 +9,9 @@ cost), reads the policy means it learned for the plant's 16 fixed pushes (its
 HTML animation per push, all logged to MLflow as a ``figure6`` run of the Figure 5b
 experiment (``vip-sweep report`` shows them). Decision: the pushes drawn are those with the
 largest share on the shank, the thigh, the trunk and the arms in turn (the most different
-directions), so that different strategies show if there are any.
+directions), so that different strategies show if there are any. It also counts, for every
+finished trial, how many of the 16 pushes its final policy balances
+(:func:`balanced_at_the_end`), which the report states beside the curve's estimate.
 """
 
 from __future__ import annotations
@@ -76,6 +78,54 @@ def _plant(point_params: dict):
     return plants.make("four_link", **options)
 
 
+def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[dict]]:
+    """Every finished trial's final policy mean simulated at each of the plant's 16 pushes.
+
+    The learning curve's balanced fraction is an estimate: each evaluation draws its 16
+    situations from the 16 directions with replacement, with their noise. This counts
+    exactly: the final policy's mean at each nominal push (no noise; the means a trial
+    logs in its ``curve.json``, clipped to [0, 1] as the evaluation does), one simulation
+    each. A push whose policy could not be
+    computed counts as not balanced. Returns ``{point label: [{trial, run, balanced,
+    of}, ...]}`` for every point (VIP and the peers alike).
+    """
+    out: dict[str, list[dict]] = {}
+    plants_by_parent: dict[str, object] = {}
+    for run in reader.runs_with_role(experiment, "trial"):
+        if run.info.status != "FINISHED":
+            continue
+        directory = reader.artifact_dir(run)
+        if directory is None or not (directory / "curve.json").is_file():
+            continue
+        policy = json.loads((directory / "curve.json").read_text()).get("policy_means")
+        if not policy:
+            continue
+        parent_id = run.data.tags[tracking.PARENT]
+        if parent_id not in plants_by_parent:
+            plants_by_parent[parent_id] = (
+                reader.client.get_run(parent_id).info.run_name,
+                _plant(reader.client.get_run(parent_id).data.params),
+            )
+        label, plant = plants_by_parent[parent_id]
+        contexts = np.asarray(policy["contexts"], dtype=float)
+        usable = [i for i, m in enumerate(policy["means"]) if m is not None]
+        balanced = 0
+        if usable:
+            means = np.clip(np.array([policy["means"][i] for i in usable]), 0.0, 1.0)
+            balanced = int(plant.evaluate(contexts[usable], means).success.sum())
+        out.setdefault(label, []).append(
+            {
+                "trial": int(run.data.tags.get("vip.trial", -1)),
+                "run": run.info.run_id,
+                "balanced": balanced,
+                "of": len(contexts),
+            }
+        )
+    for rows in out.values():
+        rows.sort(key=lambda r: r["trial"])
+    return out
+
+
 def figure6(reader: StoreReader, experiment: str, n: int = 4) -> dict:
     """Simulate, draw and log; returns what was logged (paths are artifact names)."""
     import matplotlib
@@ -103,6 +153,7 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4) -> dict:
     picks = [usable[k] for k in pick_pushes(contexts[usable], n)]
     fig, axes = plt.subplots(1, len(picks), figsize=(3.6 * len(picks), 4.2), squeeze=False)
     summary = {"trial_run": run.info.run_id, "trial": run.data.tags.get("vip.trial")}
+    summary["balanced_at_end"] = balanced_at_the_end(reader, experiment)
     summary["pushes"] = []
     with tempfile.TemporaryDirectory() as tmp:
         files = []

@@ -197,33 +197,67 @@ def figure_5b(ctx: Context) -> str:
         )
     path, rel = ctx.png("figure5b_four_link")
     plots.save(plots.curves_figure(panels, "Figure 5b: 4-link, 16 random pushes"), path)
-    row(
-        ctx,
-        "5b",
-        paper,
-        f"balanced at the end: {s.final_text}",
-        f">= 90 %: {yes(s.final[0] >= 0.9)}",
-        [s],
-    )
-    return (
+    counts = exact_counts(ctx)
+    exact = counts.get(vip_name)
+    ours, check = f"balanced at the end: {s.final_text}", f">= 90 %: {yes(s.final[0] >= 0.9)}"
+    if exact:
+        fraction = float(np.median([r["balanced"] / r["of"] for r in exact]))
+        ours += f"; counted at the 16 pushes: {count_text(exact)}"
+        check = f">= 90 % of the 16 (counted): {yes(fraction >= 0.9)}"
+    row(ctx, "5b", paper, ours, check, [s])
+    text = (
         f"## Figure 5b (`{ctx.config('5b')}`)\n\n![]({rel})\n\nBalanced fraction: the mean "
         "success over the evaluation situations (16 draws of the 16 push directions, with "
         "replacement, each with its +-2.5 N s noise; fixed for every evaluation), median over "
-        "trials. So it estimates, not counts, the fraction of the 16 forces balanced.\n\n"
+        "trials. So the curve estimates, not counts, the fraction of the 16 forces balanced.\n\n"
         + lines_table([s, *peers.values()], {}, "balanced")
     )
+    if not counts:
+        return text + (
+            "\n\nThe exact count at the 16 pushes comes with Figure 6 "
+            f"(`vip-sweep figure6 --store results{' --smoke' if ctx.smoke else ''}`)."
+        )
+    rows = [[label, count_text(c), ", ".join(str(r["balanced"]) for r in c)]
+            for label, c in counts.items()]  # fmt: skip
+    return text + (
+        "\n\nCounted: each finished trial's final policy mean simulated once at each of the 16 "
+        "nominal pushes (no noise; `vip-sweep figure6`):\n\n"
+        + table(["line", "balanced of the 16, median [min, max] over trials", "per trial"], rows)
+    )
+
+
+def exact_counts(ctx: Context) -> dict[str, list[dict]]:
+    """The per-trial counts of the newest finished ``figure6`` run, ``{}`` if none."""
+    summary = _figure6_summary(ctx)
+    return summary.get("balanced_at_end", {}) if summary else {}
+
+
+def count_text(rows: list[dict]) -> str:
+    k = [r["balanced"] for r in rows]
+    return f"{np.median(k):g} [{min(k)}, {max(k)}] of {rows[0]['of']} ({len(k)} trials)"
+
+
+def _figure6_run(ctx: Context):
+    runs = [
+        r
+        for r in ctx.reader.runs_with_role(ctx.name("5b"), "figure6")
+        if r.info.status == "FINISHED"
+    ]
+    return max(runs, key=lambda r: r.info.start_time) if runs else None
+
+
+def _figure6_summary(ctx: Context) -> dict | None:
+    run = _figure6_run(ctx)
+    directory = ctx.reader.artifact_dir(run) if run is not None else None
+    if directory is None or not (directory / "figure6.json").is_file():
+        return None
+    return json.loads((directory / "figure6.json").read_text())
 
 
 def figure_6(ctx: Context) -> str:
     paper = "different strategies for different forces"
-    exp_name = ctx.name("5b")
-    runs = [
-        r for r in ctx.reader.runs_with_role(exp_name, "figure6") if r.info.status == "FINISHED"
-    ]
-    directory = None
-    if runs:
-        run = max(runs, key=lambda r: r.info.start_time)
-        directory = ctx.reader.artifact_dir(run)
+    run = _figure6_run(ctx)
+    directory = ctx.reader.artifact_dir(run) if run is not None else None
     if directory is None or not (directory / "figure6.json").is_file():
         hint = f"not run yet (`vip-sweep figure6 --store results{' --smoke' if ctx.smoke else ''}`)"
         ctx.rows.append({"figure": "6", "paper": paper, "ours": hint, "check": "-"})

@@ -1,0 +1,121 @@
+"""Figure 5b's exact count and Figure 6, end to end: a tiny real 4-link sweep (Drake) on a
+local Ray into a real MLflow store, ``vip-sweep figure6`` on it, then ``vip-sweep report``."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+from click.testing import CliRunner
+
+from sweep import config as cfg
+from sweep import tracking
+from sweep.cli import cli
+from sweep.figure6 import balanced_at_the_end
+from sweep.report import render
+from sweep.report_data import StoreReader
+from sweep.runner import run_sweep
+
+FIG5B = {
+    "name": "fig5b-four-link-smoke",
+    "seed": 0,
+    "trials": 2,
+    "plant": {"name": "four_link", "options": {"n_forces": 16, "force_noise": 2.5}},
+    "budget": {"episodes": 20, "batch_size": 10},
+    "evaluation": {"every": 10, "n_eval": 4},
+    "metric": "success",
+    "learner": {
+        "name": "vip-i",
+        "hyper": {"L": 2, "n_act": 10, "P_z": 1e5, "learn_sigma": False, "init_action_var": 0.05},
+    },
+}
+
+
+@pytest.fixture(scope="module")
+def store(ray_cluster, tmp_path_factory):
+    import ray
+
+    if not ray.is_initialized():
+        ray.init(address=ray_cluster.address, logging_level="ERROR", log_to_driver=False)
+    root = tmp_path_factory.mktemp("store5b")
+    path = root / "fig5b.yaml"
+    path.write_text(yaml.safe_dump(FIG5B))
+    report = run_sweep(
+        cfg.load(path),
+        tracking_uri=tracking.default_tracking_uri(root),
+        artifact_root=root / "mlruns",
+        output_dir=root / "outputs",
+        store_dir=root,
+        echo=lambda m: None,
+        show_progress=False,
+    )
+    assert report.failed == 0, report.errors
+    return root
+
+
+def test_the_count_at_the_16_pushes_is_each_final_mean_simulated_once(store):
+    import plants
+
+    reader = StoreReader(store)
+    counts = balanced_at_the_end(reader, FIG5B["name"])
+    assert list(counts) == ["vip-i"] and [r["trial"] for r in counts["vip-i"]] == [0, 1]
+    plant = plants.make("four_link", n_forces=16, force_noise=2.5)
+    for row in counts["vip-i"]:
+        assert row["of"] == 16
+        result = json.loads(
+            (reader.artifact_dir(reader.client.get_run(row["run"])) / "curve.json").read_text()
+        )
+        means = result["policy_means"]["means"]
+        # independently: one rollout per push, balanced = still up at the episode's end
+        up = [
+            plant.rollout(f, np.clip(m, 0, 1)).fall_time >= 5.0
+            for f, m in zip(plant.forces, means, strict=True)
+            if m is not None
+        ]
+        assert row["balanced"] == sum(up)
+
+
+def test_figure6_logs_the_counts_and_the_report_states_them(store, tmp_path):
+    out = CliRunner().invoke(cli, ["figure6", "--smoke", "--n", "2", "--store", str(store)])
+    assert out.exit_code == 0, out.output
+    md = render(store, tmp_path / "docs", smoke=True).read_text()
+    counts = balanced_at_the_end(StoreReader(store), FIG5B["name"])["vip-i"]
+    per_trial = ", ".join(str(r["balanced"]) for r in counts)
+    assert f"| vip-i | {np.median([r['balanced'] for r in counts]):g} [" in md
+    assert f"| {per_trial} |" in md
+    summary = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
+    row = next(r for r in summary if r["figure"] == "5b")
+    assert "counted at the 16 pushes" in row["ours"] and "(counted)" in row["check"]
+    assert (tmp_path / "docs" / "reproduction" / "figure6_four_link.png").stat().st_size > 10_000
+
+
+def test_without_figure6_the_report_says_how_to_count(store, tmp_path):
+    from mlflow.tracking import MlflowClient
+
+    copy = tmp_path / "store"
+    shutil.copytree(store, copy)
+    client = MlflowClient(tracking.default_tracking_uri(copy))
+    exp = client.get_experiment_by_name(FIG5B["name"])
+    for run in tracking.search(client, [exp.experiment_id], f"tags.`{tracking.ROLE}` = 'figure6'"):
+        client.delete_run(run.info.run_id)
+    md = render(copy, tmp_path / "docs", smoke=True).read_text()
+    assert "The exact count at the 16 pushes comes with Figure 6" in md
+
+
+def test_the_count_counts_balanced_pushes_and_a_missing_policy_as_fallen(store, tmp_path):
+    copy = tmp_path / "store"
+    shutil.copytree(store, copy)
+    reader = StoreReader(copy)
+    row = balanced_at_the_end(reader, FIG5B["name"])["vip-i"][0]
+    path = reader.artifact_dir(reader.client.get_run(row["run"])) / "curve.json"
+    result = json.loads(path.read_text())
+    half = [0.5] * len(result["policy_means"]["means"][0])
+    # no push: the plan of 0.5s stays up; 3 N s on the shank: it falls (T = 2.85 s)
+    result["policy_means"] = {"contexts": [[0.0] * 4, [3.0, 0, 0, 0], [0.0] * 4],
+                              "means": [half, half, None]}  # fmt: skip
+    path.write_text(json.dumps(result))
+    row = balanced_at_the_end(reader, FIG5B["name"])["vip-i"][0]
+    assert (row["balanced"], row["of"]) == (1, 3)
