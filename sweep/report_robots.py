@@ -302,13 +302,19 @@ def figure_6(ctx: Context) -> str:
 
 
 def timing(ctx: Context) -> str:
+    """Time per trial: the paper's two figures (Figure 4a), then every robot line we ran.
+
+    Wall time depends on what else ran on the machine; the CPU time of the trial's process
+    (``cpu_seconds``, logged by trials since the speed issue) is the comparable figure.
+    """
     exp = ctx.exp("4a")
     rows = []
     for variant, paper_s in PAPER_TIME.items():
-        x = None if exp is None else line(variant, exp.by_variant().get(variant, []), "cost")
+        pts = [] if exp is None else exp.by_variant().get(variant, [])
+        x = line(variant, pts, "cost")
         ours = "not run yet" if x is None else f"{duration(x.seconds)} ({x.budget})"
         ratio = "-" if x is None else num(x.seconds / paper_s)
-        rows.append([variant, duration(paper_s), ours, ratio])
+        rows.append([f"{variant} (4a)", duration(paper_s), ours, cpu_text(pts), ratio])
     ctx.rows.append(
         {
             "figure": "time",
@@ -317,6 +323,22 @@ def timing(ctx: Context) -> str:
             "check": "-",
         }
     )
-    return "## Time per trial (Figure 4a's budget)\n\n" + table(
-        ["", "paper", "ours (median over trials)", "ours / paper"], rows
+    for key in ("4b", "5a", "5b"):
+        other = ctx.exp(key)
+        if other is None:
+            continue
+        for variant, pts in other.by_variant().items():
+            if pts[0].learner != "vip-i":
+                continue
+            x = line(variant, pts, "cost")
+            if x is not None:
+                wall = f"{duration(x.seconds)} ({x.budget})"
+                rows.append([f"{variant} ({key})", "-", wall, cpu_text(pts), "-"])
+    return "## Time per trial\n\n" + table(
+        ["line", "paper", "ours: wall (median over trials)", "ours: CPU", "ours / paper"], rows
     )
+
+
+def cpu_text(points) -> str:
+    cpu = [c for p in points for c in p.cpu_seconds]
+    return f"{duration(float(np.median(cpu)))} ({len(cpu)} trials)" if cpu else "-"
