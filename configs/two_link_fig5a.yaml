@@ -1,6 +1,10 @@
 # Figure 5a: the multi-force setup, F ~ U[0, 25] N s: VIP-I against VIP-M (VIP-diag), and
 # VIP-single: a separate VIP per force 2.5, 5, ..., 25 N s with noise U[-1.25, 1.25]
 # (one sweep point per force; the paper plots their average).
+# VIP-I and VIP-M use each projection's default target_weights (I "model", M "v"), so they
+# differ in more than the projection; "VIP-I (v)" and "VIP-M (model)" complete the 2x2
+# (as configs/cannon_target_weights.yaml for the Cannon), so that the report can compare
+# the projections with everything else equal, in either column.
 name: fig5a-two-link-multi-force
 description: Figure 5a - 2-link multi-force, I- vs M-projection vs VIP-single.
 seed: 0
@@ -13,6 +17,8 @@ learner: {name: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: false, init_acti
 variants:
   VIP-I: {projection: I}
   VIP-M: {projection: M}
+  VIP-I (v): {projection: I, hyper: {target_weights: v}}
+  VIP-M (model): {projection: M, hyper: {target_weights: model}}
   VIP-single:
     projection: I
     plant: {options: {force_noise: [-1.25, 1.25]}}

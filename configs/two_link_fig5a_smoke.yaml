@@ -11,6 +11,8 @@ learner: {name: vip-i, hyper: {n_act: 5, P_z: 300, learn_sigma: false, init_acti
 variants:
   VIP-I: {projection: I}
   VIP-M: {projection: M}
+  VIP-I (v): {projection: I, hyper: {target_weights: v}}
+  VIP-M (model): {projection: M, hyper: {target_weights: model}}
   VIP-single:
     projection: I
     plant: {options: {force_noise: [-1.25, 1.25]}}

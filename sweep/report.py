@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from sweep import report_5a as fig5a
 from sweep import report_cannon as cannon
 from sweep import report_robots as robots
 from sweep import report_tables as tables
@@ -44,7 +45,7 @@ def render(
         cannon.target_weights(ctx),
         robots.figure_4(ctx, "4a"),
         robots.figure_4(ctx, "4b"),
-        robots.figure_5a(ctx),
+        fig5a.figure_5a(ctx),
         robots.figure_5b(ctx),
         cannon.sweep_heatmaps(ctx),
         cannon.line_search(ctx),

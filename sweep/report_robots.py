@@ -1,4 +1,4 @@
-"""The report's robot sections: Figures 4a, 4b, 5a, 5b, 6 and the time per trial."""
+"""The report's robot sections: Figures 4a, 4b, 5b, 6 and the time per trial (5a: report_5a)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,6 @@ import numpy as np
 
 from sweep import report_plots as plots
 from sweep.report_lines import (
-    PAPER_5A,
     PAPER_TIME,
     Context,
     duration,
@@ -27,7 +26,6 @@ PAPER_4 = {
     "4a": {"VIP-full": "best", "VIP-diag": "~ CMA-ES", "best": "~ VIP-diag"},
     "4b": {"VIP-diag": "~ as in 4a", "best": "fails"},
 }
-PAPER_5A_LINES = {"VIP-I": "reward -51.2", "VIP-M": "reward -62.1", "VIP-single": "~ VIP-I"}
 FORCE = {"4a": "F = 25 N s", "4b": "F = 25 + U[-2.5, 0] N s (known to VIP)"}
 
 
@@ -104,65 +102,6 @@ def figure_4(ctx: Context, which: str) -> str:
         + (" (in 4b at the noisy forces it saw)" if which == "4b" else "")
         + ".\n\n"
         + lines_table(list(lines.values()), {}, "cost")
-    )
-
-
-def figure_5a(ctx: Context) -> str:
-    paper = "I -51.2 vs M -62.1 (I better by ~20 %); VIP-single slightly worse than I"
-    exp = ctx.exp("5a")
-    if exp is None:
-        return ctx.not_run("5a", paper, "5a")
-    variants = exp.by_variant()
-    cost = {v: line(v, pts, "cost") for v, pts in variants.items()}
-    succ = {v: line(v, pts, "success") for v, pts in variants.items()}
-    cost = {k: v for k, v in cost.items() if v is not None}
-    if not cost:  # the experiment exists, no trial has finished yet
-        return ctx.not_run("5a", paper, "5a")
-    panels = [
-        {
-            "ylabel": "cost (median, 25-75 %)",
-            "log": True,
-            "lines": [
-                (x.episodes, x.agg, x.legend(PAPER_5A_LINES.get(x.name)), "-")
-                for x in cost.values()
-            ],
-        },
-        {
-            "ylabel": "balanced (fraction of the evaluation pushes)",
-            "fraction": True,
-            "lines": [
-                (x.episodes, x.agg, f"{x.name}: {num(x.final[0])}", "-")
-                for x in succ.values()
-                if x is not None
-            ],
-        },
-    ]
-    path, rel = ctx.png("figure5a_two_link_multi_force")
-    plots.save(plots.curves_figure(panels, "Figure 5a: 2-link, F ~ U[0, 25] N s"), path)
-    ours, check = "-", "-"
-    r_i, r_m = PAPER_5A
-    paper_rel = (r_i - r_m) / abs(r_m)
-    if "VIP-I" in cost and "VIP-M" in cost:
-        c_i, c_m = cost["VIP-I"].final[0], cost["VIP-M"].final[0]
-        rel_ours = (c_m - c_i) / abs(c_m)
-        ours = (
-            f"cost I {num(c_i)} vs M {num(c_m)}: I lower by {100 * rel_ours:.1f} % "
-            f"(paper: {100 * paper_rel:.1f} % of M's, {100 * (r_i - r_m) / abs(r_i):.1f} % of I's)"
-        )
-        s = {k: v.final[0] for k, v in succ.items() if v is not None}
-        if s:
-            ours += "; balanced " + ", ".join(f"{k} {num(v)}" for k, v in s.items())
-        check = f"I better than M: {yes(c_i < c_m)}"
-    row(ctx, "5a", paper, ours, check, list(cost.values()))
-    n_single = len(variants.get("VIP-single", []))
-    return (
-        f"## Figure 5a (`{ctx.config('5a')}`)\n\n![]({rel})\n\nVIP-single: the per-trial "
-        f"mean over its {n_single} single-force sweep points (trial i of each point shares "
-        "its seeds), then median and quartiles over trials. Relative margin = (C_M - C_I) / "
-        "|C_M| on our costs, against (R_I - R_M) / |R_M| on the paper's rewards.\n\n"
-        + lines_table(list(cost.values()), {}, "cost")
-        + "\n\nSuccess (balanced fraction):\n\n"
-        + lines_table([x for x in succ.values() if x is not None], {}, "balanced")
     )
 
 

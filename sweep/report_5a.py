@@ -1,0 +1,144 @@
+"""The report's Figure 5a section: VIP-I against VIP-M on the 2-link multi-force task,
+VIP-single, the peers, and the projection x ``target_weights`` 2x2 behind the headline.
+
+The headline lines ``VIP-I`` and ``VIP-M`` use each projection's default ``target_weights``
+(I ``model``, M ``v``), so they differ in more than the projection. The config's
+``VIP-I (v)`` and ``VIP-M (model)`` complete the 2x2; the section compares the projections
+within each column (everything else equal) as well as with the defaults, and the summary
+row says which comparison each number is.
+"""
+
+from __future__ import annotations
+
+from sweep import report_plots as plots
+from sweep.report_lines import (
+    PAPER_5A,
+    Context,
+    effective_target_weights,
+    line,
+    lines_table,
+    num,
+    row,
+    table,
+    yes,
+)
+
+PAPER_5A_LINES = {"VIP-I": "reward -51.2", "VIP-M": "reward -62.1", "VIP-single": "~ VIP-I"}
+DEFAULT_TW = {"vip-i": "model", "vip-m": "v"}
+
+
+def margin(c_i: float, c_m: float) -> float:
+    """``(C_M - C_I) / |C_M|``: how much lower the I-projection's cost is, relative to M's."""
+    return (c_m - c_i) / abs(c_m)
+
+
+def two_by_two(variants: dict, cost: dict, succ: dict) -> dict:
+    """``{(learner, target_weights): (variant, cost line, success line)}`` of the VIP lines
+    that are one sweep point each (VIP-single is several and stays out)."""
+    cells = {}
+    for name, pts in variants.items():
+        if len(pts) != 1 or pts[0].learner not in DEFAULT_TW or name not in cost:
+            continue
+        cells[(pts[0].learner, effective_target_weights(pts[0]))] = (
+            name,
+            cost[name],
+            succ.get(name),
+        )
+    return cells
+
+
+def figure_5a(ctx: Context) -> str:
+    paper = "I -51.2 vs M -62.1 (I better by ~20 %); VIP-single slightly worse than I"
+    exp = ctx.exp("5a")
+    if exp is None:
+        return ctx.not_run("5a", paper, "5a")
+    variants = exp.by_variant()
+    cost = {v: line(v, pts, "cost") for v, pts in variants.items()}
+    succ = {v: line(v, pts, "success") for v, pts in variants.items()}
+    cost = {k: v for k, v in cost.items() if v is not None}
+    if not cost:  # the experiment exists, no trial has finished yet
+        return ctx.not_run("5a", paper, "5a")
+    panels = [
+        {
+            "ylabel": "cost (median, 25-75 %)",
+            "log": True,
+            "lines": [
+                (x.episodes, x.agg, x.legend(PAPER_5A_LINES.get(x.name)), "-")
+                for x in cost.values()
+            ],
+        },
+        {
+            "ylabel": "balanced (fraction of the evaluation pushes)",
+            "fraction": True,
+            "lines": [
+                (x.episodes, x.agg, f"{x.name}: {num(x.final[0])}", "-")
+                for x in succ.values()
+                if x is not None
+            ],
+        },
+    ]
+    path, rel = ctx.png("figure5a_two_link_multi_force")
+    plots.save(plots.curves_figure(panels, "Figure 5a: 2-link, F ~ U[0, 25] N s"), path)
+    ours, check = "-", "-"
+    r_i, r_m = PAPER_5A
+    paper_rel = (r_i - r_m) / abs(r_m)
+    if "VIP-I" in cost and "VIP-M" in cost:
+        c_i, c_m = cost["VIP-I"].final[0], cost["VIP-M"].final[0]
+        ours = (
+            f"defaults (I model, M v): cost I {num(c_i)} vs M {num(c_m)}: I lower by "
+            f"{100 * margin(c_i, c_m):.1f} % (paper: {100 * paper_rel:.1f} % of M's, "
+            f"{100 * (r_i - r_m) / abs(r_i):.1f} % of I's)"
+        )
+        s = {k: v.final[0] for k, v in succ.items() if v is not None}
+        if s:
+            ours += "; balanced " + ", ".join(f"{k} {num(v)}" for k, v in s.items())
+        check = f"I better than M: {yes(c_i < c_m)}"
+    cells = two_by_two(variants, cost, succ)
+    same = [
+        (tw, cells[("vip-i", tw)][1].final[0], cells[("vip-m", tw)][1].final[0])
+        for tw in ("v", "model")
+        if ("vip-i", tw) in cells and ("vip-m", tw) in cells
+    ]
+    for tw, c_i, c_m in same:
+        ours += f"; both {tw}: I {num(c_i)} vs M {num(c_m)} ({100 * margin(c_i, c_m):.1f} %)"
+        check += f"; with {tw}: {yes(c_i < c_m)}"
+    row(ctx, "5a", paper, ours, check, list(cost.values()))
+    n_single = len(variants.get("VIP-single", []))
+    text = (
+        f"## Figure 5a (`{ctx.config('5a')}`)\n\n![]({rel})\n\nVIP-single: the per-trial "
+        f"mean over its {n_single} single-force sweep points (trial i of each point shares "
+        "its seeds), then median and quartiles over trials. Relative margin = (C_M - C_I) / "
+        "|C_M| on our costs, against (R_I - R_M) / |R_M| on the paper's rewards.\n\n"
+        + lines_table(list(cost.values()), {}, "cost")
+        + "\n\nSuccess (balanced fraction):\n\n"
+        + lines_table([x for x in succ.values() if x is not None], {}, "balanced")
+    )
+    return text + "\n\n" + _two_by_two_text(cells)
+
+
+def _two_by_two_text(cells: dict) -> str:
+    rows = []
+    for learner in ("vip-i", "vip-m"):
+        r = [learner.upper()]
+        for tw in ("v", "model"):
+            cell = cells.get((learner, tw))
+            if cell is None:
+                r.append("not run")
+                continue
+            name, c, s = cell
+            mark = " (default)" if tw == DEFAULT_TW[learner] else ""
+            balanced = "" if s is None else f", balanced {num(s.final[0])}"
+            r.append(f"{c.final_text}{balanced}{mark}: `{name}`, {c.n_trials} trials")
+        rows.append(r)
+    margins = []
+    for tw in ("v", "model"):
+        if ("vip-i", tw) in cells and ("vip-m", tw) in cells:
+            c_i, c_m = cells[("vip-i", tw)][1].final[0], cells[("vip-m", tw)][1].final[0]
+            margins.append(f"with `{tw}` for both, I is lower by {100 * margin(c_i, c_m):.1f} %")
+    said = ("; ".join(margins) + ".") if margins else "The like-with-like cells are not run yet."
+    return (
+        "Projection x `target_weights` (final cost, median [25 %, 75 %]): the headline lines "
+        "use each projection's default, so only a column compares the projections with "
+        f"everything else equal. {said}\n\n"
+        + table(["", "target_weights=v", "target_weights=model"], rows)
+    )
