@@ -104,8 +104,11 @@ curvature along the path (Barzilai and Borwein 1988); where ``s^T y <= 0`` (no p
 curvature seen) it falls back to the ``"double"`` trial. Still gradient descent with an
 Armijo backtracking line search, as Section 4.2 asks: only the first trial step differs.
 It is ours, not the paper's, and not the default (the stored reproduction ran "double");
-see ``benchmarks/bench_batch_policy.py --line-search bb`` and ``configs/cannon_fig3_bb.yaml``
-for its measured speed and learning."""
+see ``benchmarks/bench_batch_policy.py --line-search bb`` and
+``configs/cannon_line_search.yaml`` for its measured speed and learning. Measured there at
+20 trials: final distance 0.085 m against "double"'s 0.076 m, at 1.45x less CPU a trial;
+the speed issue's condition for a new default optimiser (Figure 3's VIP-I median <= 0.08 m)
+is missed, so "double" stays the default."""
 
 
 def barzilai_borwein(s: np.ndarray, y: np.ndarray, fallback):
