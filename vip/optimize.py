@@ -104,11 +104,8 @@ curvature along the path (Barzilai and Borwein 1988); where ``s^T y <= 0`` (no p
 curvature seen) it falls back to the ``"double"`` trial. Still gradient descent with an
 Armijo backtracking line search, as Section 4.2 asks: only the first trial step differs.
 It is ours, not the paper's, and not the default (the stored reproduction ran "double");
-see ``benchmarks/bench_batch_policy.py --line-search bb`` and
-``configs/cannon_line_search.yaml`` for its measured speed and learning. Measured there at
-20 trials: final distance 0.085 m against "double"'s 0.076 m, at 1.45x less CPU a trial;
-the speed issue's condition for a new default optimiser (Figure 3's VIP-I median <= 0.08 m)
-is missed, so "double" stays the default."""
+see ``benchmarks/bench_batch_policy.py --line-search bb`` and ``configs/cannon_fig3_bb.yaml``
+for its measured speed and learning."""
 
 
 def barzilai_borwein(s: np.ndarray, y: np.ndarray, fallback):
@@ -119,7 +116,12 @@ def barzilai_borwein(s: np.ndarray, y: np.ndarray, fallback):
     long step ``s.s / s.y`` (BB1) is rejected by the Armijo test about as often as the
     doubled step (no fewer evaluations); the short one needs about 12 and 16 evaluations
     per I-projection of 10 iterations where "double" needs 20 and 23, and ends at a lower
-    KL (0.077 against 0.080 on the Cannon, 0.128 against 0.142 on the 2-link)."""
+    KL (0.077 against 0.080 on the Cannon, 0.128 against 0.142 on the 2-link).
+
+    Learning with it (``configs/cannon_line_search.yaml``, which :data:`LINE_SEARCHES`
+    calls ``cannon_fig3_bb.yaml``, 20 trials): final distance 0.085 m against "double"'s
+    0.076 m at 1.45x less CPU a trial. That misses the speed issue's condition for a new
+    default optimiser (Figure 3's VIP-I median <= 0.08 m), so "double" stays the default."""
     sy = np.einsum("...n,...n->...", s, y)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = sy / np.einsum("...n,...n->...", y, y)
