@@ -20,6 +20,7 @@ from pathlib import Path
 from sweep import report_5a as fig5a
 from sweep import report_cannon as cannon
 from sweep import report_robots as robots
+from sweep import report_single_push as single
 from sweep import report_tables as tables
 from sweep.report_data import StoreReader
 from sweep.report_lines import Context
@@ -47,6 +48,7 @@ def render(
         robots.figure_4(ctx, "4b"),
         fig5a.figure_5a(ctx),
         robots.figure_5b(ctx),
+        single.single_push(ctx),
         cannon.sweep_heatmaps(ctx),
         cannon.line_search(ctx),
         robots.figure_6(ctx),

@@ -32,6 +32,20 @@ FIG5B = {
         "hyper": {"L": 2, "n_act": 10, "P_z": 1e5, "learn_sigma": False, "init_action_var": 0.05},
     },
 }
+SINGLE = {
+    "name": "four-link-single-push-smoke",
+    "seed": 0,
+    "trials": 2,
+    "plant": {"name": "four_link", "options": {"n_forces": 1, "force_noise": 0.0}},
+    "budget": {"episodes": 20, "batch_size": 10},
+    "evaluation": {"every": 10, "n_eval": 1},
+    "metric": "success",
+    "sweep": {"plant.force_seed": [0, 1]},
+    "variants": {
+        "VIP-diag": {"learner": "vip-i", "hyper": FIG5B["learner"]["hyper"]},
+        "CMA-ES": {"learner": "cmaes", "hyper": {"popsize": 10, "report": "mean"}},
+    },
+}
 
 
 @pytest.fixture(scope="module")
@@ -41,18 +55,19 @@ def store(ray_cluster, tmp_path_factory):
     if not ray.is_initialized():
         ray.init(address=ray_cluster.address, logging_level="ERROR", log_to_driver=False)
     root = tmp_path_factory.mktemp("store5b")
-    path = root / "fig5b.yaml"
-    path.write_text(yaml.safe_dump(FIG5B))
-    report = run_sweep(
-        cfg.load(path),
-        tracking_uri=tracking.default_tracking_uri(root),
-        artifact_root=root / "mlruns",
-        output_dir=root / "outputs",
-        store_dir=root,
-        echo=lambda m: None,
-        show_progress=False,
-    )
-    assert report.failed == 0, report.errors
+    for data in (FIG5B, SINGLE):
+        path = root / f"{data['name']}.yaml"
+        path.write_text(yaml.safe_dump(data))
+        report = run_sweep(
+            cfg.load(path),
+            tracking_uri=tracking.default_tracking_uri(root),
+            artifact_root=root / "mlruns",
+            output_dir=root / "outputs",
+            store_dir=root,
+            echo=lambda m: None,
+            show_progress=False,
+        )
+        assert report.failed == 0, report.errors
     return root
 
 
@@ -119,3 +134,14 @@ def test_the_count_counts_balanced_pushes_and_a_missing_policy_as_fallen(store, 
     path.write_text(json.dumps(result))
     row = balanced_at_the_end(reader, FIG5B["name"])["vip-i"][0]
     assert (row["balanced"], row["of"]) == (1, 3)
+
+
+def test_the_single_push_diagnostic_has_a_row_per_point(store, tmp_path):
+    md = render(store, tmp_path / "docs", smoke=True).read_text()
+    section = md.split("## 4-link, one push at a time")[1].split("\n## ")[0]
+    rows = [
+        r for r in section.splitlines() if r.startswith("| VIP-diag") or r.startswith("| CMA-ES")
+    ]
+    assert len(rows) == 4 and all("| 2/2 |" in r for r in rows)
+    cma = [r for r in rows if r.startswith("| CMA-ES")]
+    assert all(r.split(" | ")[3] != "-" for r in cma)  # CMA-ES's best training cost so far
