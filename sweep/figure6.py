@@ -31,9 +31,8 @@ from sweep.report_data import StoreReader
 ROLE = "figure6"
 
 
-def pick_trial(reader: StoreReader, experiment: str):
-    """``(run, result)`` of the best finished trial that logged its policy means."""
-    best = None
+def finished_with_policy_means(reader: StoreReader, experiment: str):
+    """``(run, curve.json)`` of every finished trial whose curve holds its policy means."""
     for run in reader.runs_with_role(experiment, "trial"):
         if run.info.status != "FINISHED":
             continue
@@ -41,8 +40,14 @@ def pick_trial(reader: StoreReader, experiment: str):
         if directory is None or not (directory / "curve.json").is_file():
             continue
         result = json.loads((directory / "curve.json").read_text())
-        if "policy_means" not in result:
-            continue
+        if result.get("policy_means"):
+            yield run, result
+
+
+def pick_trial(reader: StoreReader, experiment: str):
+    """``(run, result)`` of the best finished trial that logged its policy means."""
+    best = None
+    for run, result in finished_with_policy_means(reader, experiment):
         m = run.data.metrics
         key = (-m.get("final_success", 0.0), m.get("final_cost", np.inf))
         if best is None or key < best[0]:
@@ -91,15 +96,8 @@ def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[
     """
     out: dict[str, list[dict]] = {}
     plants_by_parent: dict[str, object] = {}
-    for run in reader.runs_with_role(experiment, "trial"):
-        if run.info.status != "FINISHED":
-            continue
-        directory = reader.artifact_dir(run)
-        if directory is None or not (directory / "curve.json").is_file():
-            continue
-        policy = json.loads((directory / "curve.json").read_text()).get("policy_means")
-        if not policy:
-            continue
+    for run, result in finished_with_policy_means(reader, experiment):
+        policy = result["policy_means"]
         parent_id = run.data.tags[tracking.PARENT]
         if parent_id not in plants_by_parent:
             plants_by_parent[parent_id] = (

@@ -207,8 +207,13 @@ class _Execution:
         try:
             self._loop()
         except KeyboardInterrupt:
-            for ref, (job, _) in self.running.items():
-                ray.cancel(ref, force=True)
+            # No ray.cancel of the running trials: a cancel racing with a trial's completion
+            # aborts the driver inside Ray's core worker ("Check failed: it !=
+            # submissible_tasks_.end() Tried to complete task that was not pending", Ray
+            # 2.61; ray-project/ray#54798 fixed another path of that race). Ray kills a
+            # job's workers when its driver disconnects, and the local Ray's shutdown waits
+            # for them (sweep.local_ray), so releasing the leases is all that is needed.
+            for job, _ in self.running.values():
                 leases.release(self.client, job.run_id)
             left = len(self.running) + len(self.queue) + len(self.elsewhere)
             self.echo(

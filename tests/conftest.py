@@ -322,3 +322,31 @@ class MlflowServer:
         """SIGTERM to the server's whole process group; SIGKILL whatever is left after 20 s."""
         procs.stop_group(self.proc, signal.SIGTERM, grace=20.0)
         self.log.close()
+
+
+def write_store(ray_cluster, root: Path, configs) -> Path:
+    """A real MLflow store at ``root`` holding the sweeps ``configs`` (dicts as in YAML),
+    each run to the end by the real runner on the session's Ray cluster."""
+    import ray
+    import yaml
+
+    from sweep import config as cfg
+    from sweep import tracking
+    from sweep.runner import run_sweep
+
+    if not ray.is_initialized():
+        ray.init(address=ray_cluster.address, logging_level="ERROR", log_to_driver=False)
+    for data in configs:
+        path = root / f"{data['name']}.yaml"
+        path.write_text(yaml.safe_dump(data))
+        report = run_sweep(
+            cfg.load(path),
+            tracking_uri=tracking.default_tracking_uri(root),
+            artifact_root=root / "mlruns",
+            output_dir=root / "outputs",
+            store_dir=root,
+            echo=lambda m: None,
+            show_progress=False,
+        )
+        assert report.failed == 0, report.errors
+    return root

@@ -8,16 +8,14 @@ import shutil
 
 import numpy as np
 import pytest
-import yaml
 from click.testing import CliRunner
 
-from sweep import config as cfg
 from sweep import tracking
 from sweep.cli import cli
 from sweep.figure6 import balanced_at_the_end
 from sweep.report import render
 from sweep.report_data import StoreReader
-from sweep.runner import run_sweep
+from tests.conftest import write_store
 
 FIG5B = {
     "name": "fig5b-four-link-smoke",
@@ -50,25 +48,8 @@ SINGLE = {
 
 @pytest.fixture(scope="module")
 def store(ray_cluster, tmp_path_factory):
-    import ray
-
-    if not ray.is_initialized():
-        ray.init(address=ray_cluster.address, logging_level="ERROR", log_to_driver=False)
-    root = tmp_path_factory.mktemp("store5b")
-    for data in (FIG5B, SINGLE):
-        path = root / f"{data['name']}.yaml"
-        path.write_text(yaml.safe_dump(data))
-        report = run_sweep(
-            cfg.load(path),
-            tracking_uri=tracking.default_tracking_uri(root),
-            artifact_root=root / "mlruns",
-            output_dir=root / "outputs",
-            store_dir=root,
-            echo=lambda m: None,
-            show_progress=False,
-        )
-        assert report.failed == 0, report.errors
-    return root
+    """A store with the tiny sweeps, written by the real runner on the session's Ray."""
+    return write_store(ray_cluster, tmp_path_factory.mktemp("store5b"), (FIG5B, SINGLE))
 
 
 def test_the_count_at_the_16_pushes_is_each_final_mean_simulated_once(store):

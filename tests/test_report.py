@@ -8,17 +8,15 @@ import shutil
 
 import numpy as np
 import pytest
-import yaml
 from click.testing import CliRunner
 from mlflow.tracking import MlflowClient
 
 from sweep import aggregates, tracking
-from sweep import config as cfg
 from sweep.cli import cli
 from sweep.report import render
 from sweep.report_data import Point, StoreReader, averaged_over_points, resolve_artifact_dir
-from sweep.runner import run_sweep
 from sweep.trial import with_best_train_cost
+from tests.conftest import write_store
 
 FIG3 = {
     "name": "fig3-cannon-smoke",
@@ -66,26 +64,8 @@ LINE_SEARCH = {
 
 @pytest.fixture(scope="module")
 def store(ray_cluster, tmp_path_factory):
-    """A store with the two tiny sweeps, written by the real runner on the session's Ray."""
-    import ray
-
-    if not ray.is_initialized():
-        ray.init(address=ray_cluster.address, logging_level="ERROR", log_to_driver=False)
-    root = tmp_path_factory.mktemp("store")
-    for data in (FIG3, FIG4A, LINE_SEARCH):
-        path = root / f"{data['name']}.yaml"
-        path.write_text(yaml.safe_dump(data))
-        report = run_sweep(
-            cfg.load(path),
-            tracking_uri=tracking.default_tracking_uri(root),
-            artifact_root=root / "mlruns",
-            output_dir=root / "outputs",
-            store_dir=root,
-            echo=lambda m: None,
-            show_progress=False,
-        )
-        assert report.failed == 0, report.errors
-    return root
+    """A store with the tiny sweeps, written by the real runner on the session's Ray."""
+    return write_store(ray_cluster, tmp_path_factory.mktemp("store"), (FIG3, FIG4A, LINE_SEARCH))
 
 
 def test_report_renders_the_store_and_its_numbers_are_the_stores(store, tmp_path):

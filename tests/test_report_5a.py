@@ -7,13 +7,11 @@ import json
 
 import numpy as np
 import pytest
-import yaml
 
-from sweep import config as cfg
 from sweep import tracking
 from sweep.report import render
 from sweep.report_5a import margin
-from sweep.runner import run_sweep
+from tests.conftest import write_store
 
 VIP = {"L": 2, "n_act": 5, "P_z": 300, "learn_sigma": False, "init_action_var": 0.05}
 FIG5A = {
@@ -36,24 +34,8 @@ FIG5A = {
 
 @pytest.fixture(scope="module")
 def store(ray_cluster, tmp_path_factory):
-    import ray
-
-    if not ray.is_initialized():
-        ray.init(address=ray_cluster.address, logging_level="ERROR", log_to_driver=False)
-    root = tmp_path_factory.mktemp("store5a")
-    path = root / "fig5a.yaml"
-    path.write_text(yaml.safe_dump(FIG5A))
-    report = run_sweep(
-        cfg.load(path),
-        tracking_uri=tracking.default_tracking_uri(root),
-        artifact_root=root / "mlruns",
-        output_dir=root / "outputs",
-        store_dir=root,
-        echo=lambda m: None,
-        show_progress=False,
-    )
-    assert report.failed == 0, report.errors
-    return root
+    """A store with the tiny sweeps, written by the real runner on the session's Ray."""
+    return write_store(ray_cluster, tmp_path_factory.mktemp("store5a"), [FIG5A])
 
 
 def final_costs(store) -> dict[str, float]:
