@@ -100,10 +100,8 @@ def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[
         policy = result["policy_means"]
         parent_id = run.data.tags[tracking.PARENT]
         if parent_id not in plants_by_parent:
-            plants_by_parent[parent_id] = (
-                reader.client.get_run(parent_id).info.run_name,
-                _plant(reader.client.get_run(parent_id).data.params),
-            )
+            parent = reader.client.get_run(parent_id)
+            plants_by_parent[parent_id] = (parent.info.run_name, _plant(parent.data.params))
         label, plant = plants_by_parent[parent_id]
         contexts = np.asarray(policy["contexts"], dtype=float)
         usable = [i for i, m in enumerate(policy["means"]) if m is not None]

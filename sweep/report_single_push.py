@@ -9,9 +9,8 @@ the movement plan's start.
 
 from __future__ import annotations
 
-import numpy as np
-
-from sweep.report_lines import Context, duration, line, num, table
+from sweep.report_lines import Context, line, table
+from sweep.report_robots import cpu_text
 
 
 def single_push(ctx: Context) -> str:
@@ -24,7 +23,6 @@ def single_push(ctx: Context) -> str:
         if s is None or c is None:
             continue
         best = line(p.label, [p], "best_train_cost") if p.learner == "cmaes" else None
-        cpu = float(np.median(p.cpu_seconds)) if p.cpu_seconds else float("nan")
         rows.append(
             [
                 p.label,
@@ -33,7 +31,7 @@ def single_push(ctx: Context) -> str:
                 "-" if best is None else best.final_text,
                 f"{s.n_trials}/{s.of}",
                 s.budget,
-                duration(cpu),
+                cpu_text([p]),
             ]
         )
     if not rows:
@@ -56,5 +54,4 @@ def single_push(ctx: Context) -> str:
             ],
             rows,
         )
-        + f"\n\n({len(rows)} points; {num(len(exp.points))} in the config.)"
     )
