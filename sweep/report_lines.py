@@ -26,6 +26,7 @@ EXPERIMENTS = {
     "sweep": ("sweep-cannon-nact-pz-n", "sweep_cannon"),
     "ls": ("cannon-line-search", "cannon_line_search"),
     "single": ("four-link-single-push", "four_link_single"),
+    "ladder": ("four-link-push-ladder", "four_link_ladder"),
 }
 PAPER_FIG3 = {"VIP-I": "0.08 m", "VIP-M": "0.26 m", "CRKR": "> VIP-M", "FD-PG": "~1e5 ep"}
 PAPER_5A = (-51.2, -62.1)  # final rewards of the I- and the M-projection

@@ -44,12 +44,19 @@ SINGLE = {
         "CMA-ES": {"learner": "cmaes", "hyper": {"popsize": 10, "report": "mean"}},
     },
 }
+LADDER = {
+    **SINGLE,
+    "name": "four-link-push-ladder-smoke",
+    "trials": 1,
+    "plant": {"name": "four_link", "options": {"n_forces": 1, "force_seed": 0, "force_noise": 0.0}},
+    "sweep": {"plant.force_norm": [2.5, 5.0]},
+}
 
 
 @pytest.fixture(scope="module")
 def store(ray_cluster, tmp_path_factory):
     """A store with the tiny sweeps, written by the real runner on the session's Ray."""
-    return write_store(ray_cluster, tmp_path_factory.mktemp("store5b"), (FIG5B, SINGLE))
+    return write_store(ray_cluster, tmp_path_factory.mktemp("store5b"), (FIG5B, SINGLE, LADDER))
 
 
 def test_the_count_at_the_16_pushes_is_each_final_mean_simulated_once(store):
@@ -126,3 +133,12 @@ def test_the_single_push_diagnostic_has_a_row_per_point(store, tmp_path):
     assert len(rows) == 4 and all("| 2/2 |" in r for r in rows)
     cma = [r for r in rows if r.startswith("| CMA-ES")]
     assert all(r.split(" | ")[3] != "-" for r in cma)  # CMA-ES's best training cost so far
+
+
+def test_the_push_ladder_has_a_row_per_magnitude_and_learner(store, tmp_path):
+    md = render(store, tmp_path / "docs", smoke=True).read_text()
+    section = md.split("## 4-link, one push direction at growing magnitudes")[1].split("\n## ")[0]
+    assert "configs/four_link_ladder_smoke.yaml" in section
+    rows = [r for r in section.splitlines() if r.startswith(("| VIP-diag", "| CMA-ES"))]
+    assert len(rows) == 4 and all("| 1/1 |" in r for r in rows)
+    assert {r.split(" | ")[0].split("force_norm=")[1] for r in rows} == {"2.5", "5.0"}
