@@ -62,7 +62,11 @@ def render(
         "`vip-sweep report --store results --out docs`). Curves are the median and the "
         "25-75 % band over trials against episodes; every number names its trials, budget, "
         "wall time per trial and commit. Our costs are the plants' costs (lower is better); "
-        "the paper plots rewards, so only orderings and relative differences are compared.",
+        "the paper plots rewards, so only orderings and relative differences are compared. "
+        '"(k reused)" beside a trial count: k of the trials were recorded under older code '
+        "or settings and kept with `vip-sweep run --reuse-stale` (the same algorithm and "
+        "seeds, but not the same floating-point path, so not the same numbers); their "
+        "commits are among the line's.",
     ]
     if smoke:
         md += ["", "**SMOKE RENDER**: from the `*-smoke` experiments; the numbers mean nothing."]

@@ -297,7 +297,7 @@ def line_search(ctx: Context) -> str:
     if not found:
         return ctx.not_run("3 (line search)", "(not in the paper)", "ls")
     rows = [
-        [rule, x.final_text, f"{x.n_trials}/{x.of}", f"{num(cpu)} s", x.commit_text()]
+        [rule, x.final_text, x.trials_text, f"{num(cpu)} s", x.commit_text()]
         for rule, (x, cpu) in sorted(found.items())
     ]
     verdict = "-"

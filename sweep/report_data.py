@@ -20,6 +20,7 @@ import numpy as np
 from mlflow.tracking import MlflowClient
 
 from sweep import tracking
+from sweep.stale import REUSED
 
 NOT_SERIES = {"seconds", "cpu_seconds"}  # a trial's one-off metrics (step 0), not curves
 
@@ -41,6 +42,7 @@ class Point:
     dirty: bool
     failed: int = 0
     cpu_seconds: list[float] = field(default_factory=list)  # the trial process's CPU time
+    reused: int = 0  # finished trials recorded under older code or settings (--reuse-stale)
 
     @property
     def n_trials(self) -> int:
@@ -151,6 +153,7 @@ class StoreReader:
             elif c.info.status == "FAILED":
                 failed += 1
         curves, seconds, cpu_seconds, commits, dirty = [], [], [], [], False
+        reused = 0
         indices = sorted(finished)
         for i in indices:
             run = finished[i]
@@ -163,6 +166,7 @@ class StoreReader:
             if commit not in commits:
                 commits.append(commit)
             dirty |= run.data.tags.get("vip.git_dirty") == "true"
+            reused += REUSED in run.data.tags
         return Point(
             experiment=exp_name,
             label=p.get("label", parent.info.run_name),
@@ -177,6 +181,7 @@ class StoreReader:
             dirty=dirty,
             failed=failed,
             cpu_seconds=cpu_seconds,
+            reused=reused,
         )
 
     def _curve(self, run) -> dict:

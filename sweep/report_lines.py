@@ -90,6 +90,12 @@ class Line:
     seconds: float
     commits: list[str]
     dirty: bool = False
+    reused: int = 0  # of the trials, those kept from older code or settings (--reuse-stale)
+
+    @property
+    def trials_text(self) -> str:
+        """``n/of``, plus how many of the n were recorded under older code or settings."""
+        return f"{self.n_trials}/{self.of}" + (f" ({self.reused} reused)" if self.reused else "")
 
     @property
     def final_text(self) -> str:
@@ -102,7 +108,7 @@ class Line:
     def legend(self, paper: str | None = None, unit: str = "", note: str | None = None) -> str:
         theirs = f" (paper {paper})" if paper else (f" ({note})" if note else "")
         return (
-            f"{self.name}: {num(self.final[0])}{unit}{theirs} | {self.n_trials}/{self.of} trials"
+            f"{self.name}: {num(self.final[0])}{unit}{theirs} | {self.trials_text} trials"
             f" | {self.budget} | {duration(self.seconds)}/trial | {self.commit_text()}"
         )
 
@@ -136,6 +142,7 @@ def line(name: str, points, series: str) -> Line | None:
         seconds,
         commits,
         any(p.dirty for p in points),
+        sum(p.reused for p in points),
     )
 
 
@@ -147,7 +154,7 @@ def row(ctx, figure, paper, ours, check, lines) -> None:
             "paper": paper,
             "ours": ours,
             "check": check,
-            "trials": ", ".join(sorted({f"{x.n_trials}/{x.of}" for x in lines})),
+            "trials": ", ".join(sorted({x.trials_text for x in lines})),
             "budget": ", ".join(sorted({x.budget for x in lines})),
             "time": ", ".join(
                 f"{x.name} {duration(x.seconds)}" for x in lines if "best so far" not in x.name
@@ -174,7 +181,7 @@ def lines_table(lines: list[Line], paper: dict, what: str) -> str:
             x.name,
             paper.get(x.name, "-"),
             x.final_text,
-            f"{x.n_trials}/{x.of}",
+            x.trials_text,
             x.budget,
             duration(x.seconds),
             x.commit_text(),

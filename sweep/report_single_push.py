@@ -28,7 +28,7 @@ def _rows(exp) -> list[list[str]]:
                 s.final_text,
                 c.final_text,
                 "-" if best is None else best.final_text,
-                f"{s.n_trials}/{s.of}",
+                s.trials_text,
                 s.budget,
                 cpu_text([p]),
             ]

@@ -51,7 +51,8 @@ def learner_table(ctx: Context) -> str:
                     p.label,
                     p.learner,
                     f"{p.n_trials}/{p.trials_expected}"
-                    + (f" ({p.failed} failed)" if p.failed else ""),
+                    + (f" ({p.failed} failed)" if p.failed else "")
+                    + (f" ({p.reused} reused)" if p.reused else ""),
                     "-" if c is None else c.final_text,
                     "-" if m is None else f"{metric} {m.final_text}",
                     "-" if c is None else c.budget,

@@ -15,6 +15,8 @@ from sweep import config as cfg
 from sweep import point_runs, stale, tracking
 from sweep.code_version import TAG as CODE_TAG
 from sweep.code_version import code_version
+from sweep.report_data import StoreReader
+from sweep.report_lines import line
 from tests.conftest import ROOT, run_cli
 from tests.test_sweep import sweep  # the real runner on a tmp store
 
@@ -102,6 +104,10 @@ def test_other_code_is_refused_then_reused(tmp_path, ray_client):
         assert run.data.tags[CODE_TAG] == code_version()
         assert "0123456789abcdef" in run.data.tags[stale.REUSED]
     assert sweep(config, tmp_path)[0].ran == 0  # and it stays reused
+    # the report counts them beside the line's trials
+    (point,) = StoreReader(tmp_path).experiment("stale").points
+    assert point.reused == 2
+    assert line(point.label, [point], "cost").trials_text == "2/2 (2 reused)"
 
 
 def test_a_changed_setting_is_named_and_rerun(tmp_path, ray_client):
