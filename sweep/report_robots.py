@@ -121,6 +121,10 @@ def figure_5b(ctx: Context) -> str:
         return ctx.not_run("5b", paper, "5b")
     peers = {v: line(v, pts, "success") for v, pts in variants.items() if v != vip_name}
     peers = {v: x for v, x in peers.items() if x is not None}
+    # where every line balances nothing, the cost (how long and how cheaply it stays up) is
+    # what still tells them apart
+    peer_costs = [line(v, variants[v], "cost") for v in peers]
+    peer_costs = [x for x in peer_costs if x is not None]
     panels = [
         {
             "ylabel": "balanced (fraction of the 16 evaluation pushes)",
@@ -132,7 +136,12 @@ def figure_5b(ctx: Context) -> str:
     ]
     if c is not None:
         panels.append(
-            {"ylabel": "cost", "log": True, "lines": [(c.episodes, c.agg, c.legend(), "-")]}
+            {
+                "ylabel": "cost",
+                "log": True,
+                "lines": [(c.episodes, c.agg, c.legend(), "-")]
+                + [(x.episodes, x.agg, x.legend(), "--") for x in peer_costs],
+            }
         )
     path, rel = ctx.png("figure5b_four_link")
     plots.save(plots.curves_figure(panels, "Figure 5b: 4-link, 16 random pushes"), path)
@@ -150,6 +159,7 @@ def figure_5b(ctx: Context) -> str:
         "replacement, each with its +-2.5 N s noise; fixed for every evaluation), median over "
         "trials. So the curve estimates, not counts, the fraction of the 16 forces balanced.\n\n"
         + lines_table([s, *peers.values()], {}, "balanced")
+        + ("" if c is None else "\n\n" + lines_table([c, *peer_costs], {}, "cost"))
     )
     if not counts:
         return text + (

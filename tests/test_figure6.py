@@ -142,3 +142,21 @@ def test_the_push_ladder_has_a_row_per_magnitude_and_learner(store, tmp_path):
     rows = [r for r in section.splitlines() if r.startswith(("| VIP-diag", "| CMA-ES"))]
     assert len(rows) == 4 and all("| 1/1 |" in r for r in rows)
     assert {r.split(" | ")[0].split("force_norm=")[1] for r in rows} == {"2.5", "5.0"}
+
+
+def test_figure_5b_shows_each_lines_final_cost(store, tmp_path):
+    """Where nothing balances, the cost is what tells the lines apart: a table of it."""
+    from mlflow.tracking import MlflowClient
+
+    from sweep.report_lines import num
+
+    md = render(store, tmp_path / "docs", smoke=True).read_text()
+    section = md.split("## Figure 5b")[1].split("\n## ")[0]
+    assert "ours: final cost" in section
+    client = MlflowClient(tracking.default_tracking_uri(store))
+    exp = client.get_experiment_by_name(FIG5B["name"])
+    trials = tracking.search(client, [exp.experiment_id], f"tags.`{tracking.ROLE}` = 'trial'")
+    finals = [r.data.metrics["final_cost"] for r in trials if r.info.status == "FINISHED"]
+    assert len(finals) == 2
+    cost_row = next(r for r in section.splitlines() if r.startswith("| vip-i") and "e+0" in r)
+    assert f"| {num(float(np.median(finals)))} [" in cost_row
