@@ -198,9 +198,10 @@ def figures(out_dir, store, tracking_uri):
 @cli.command()
 @click.option("--n", "n_pushes", default=4, show_default=True, help="How many pushes to draw.")
 @click.option("--smoke", is_flag=True, help="From the Figure 5b smoke experiment.")
+@click.option("--learner", default="vip-i", show_default=True, help="Whose trials to draw.")
 @uri_option
 @store_option
-def figure6(n_pushes, smoke, tracking_uri, store):
+def figure6(n_pushes, smoke, learner, tracking_uri, store):
     """Figure 6: the learned 4-link strategies of the best Figure 5b trial, logged to MLflow."""
     from sweep.figure6 import figure6 as draw
     from sweep.report_data import StoreReader
@@ -209,7 +210,7 @@ def figure6(n_pushes, smoke, tracking_uri, store):
     name = EXPERIMENTS["5b"][0] + ("-smoke" if smoke else "")
     reader = StoreReader(store_for_reading(store, tracking_uri), tracking_uri)
     try:
-        summary = draw(reader, name, n_pushes)
+        summary = draw(reader, name, n_pushes, learner)
     except LookupError as exc:
         click.echo(f"vip-sweep: {exc}", err=True)
         sys.exit(2)

@@ -2,9 +2,10 @@
 
     vip-sweep figure6 --store results [--smoke] [--n 4]
 
-Takes the Figure 5b trial with the highest final balanced fraction (then the lowest final
-cost), reads the policy means it learned for the plant's 16 fixed pushes (its
-``curve.json``, see :func:`sweep.trial.final_policy_means`), and simulates the plan of
+Takes the Figure 5b VIP trial (``--learner`` picks another line) with the highest final
+balanced fraction (then the lowest final cost), reads the policy means it learned for the
+plant's 16 fixed pushes (its ``curve.json``, see :func:`sweep.trial.final_policy_means`),
+and simulates the plan of
 ``n`` of them: stick-figure panels in one PNG (like the paper's Figure 6) and a Meshcat
 HTML animation per push, all logged to MLflow as a ``figure6`` run of the Figure 5b
 experiment (``vip-sweep report`` shows them). Decision: the pushes drawn are those with the
@@ -44,16 +45,24 @@ def finished_with_policy_means(reader: StoreReader, experiment: str):
             yield run, result
 
 
-def pick_trial(reader: StoreReader, experiment: str):
-    """``(run, result)`` of the best finished trial that logged its policy means."""
+def pick_trial(reader: StoreReader, experiment: str, learner: str = "vip-i"):
+    """``(run, result)`` of the best finished trial of ``learner`` that logged its policy
+    means. Decision: VIP's by default, as the paper's Figure 6 shows VIP's strategies; the
+    peers of the same experiment log their means too and may have lower costs."""
     best = None
+    learners: dict[str, str] = {}
     for run, result in finished_with_policy_means(reader, experiment):
+        parent_id = run.data.tags[tracking.PARENT]
+        if parent_id not in learners:
+            learners[parent_id] = reader.client.get_run(parent_id).data.params.get("learner")
+        if learners[parent_id] != learner:
+            continue
         m = run.data.metrics
         key = (-m.get("final_success", 0.0), m.get("final_cost", np.inf))
         if best is None or key < best[0]:
             best = (key, run, result)
     if best is None:
-        raise LookupError(f"no finished trial of {experiment!r} logged its policy means")
+        raise LookupError(f"no finished {learner} trial of {experiment!r} logged its policy means")
     return best[1], best[2]
 
 
@@ -122,7 +131,7 @@ def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[
     return out
 
 
-def figure6(reader: StoreReader, experiment: str, n: int = 4) -> dict:
+def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vip-i") -> dict:
     """Simulate, draw and log; returns what was logged (paths are artifact names)."""
     import matplotlib
 
@@ -133,7 +142,7 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4) -> dict:
 
     from sweep.render import draw_sticks, simulate
 
-    run, result = pick_trial(reader, experiment)
+    run, result = pick_trial(reader, experiment, learner)
     parent = reader.client.get_run(run.data.tags[tracking.PARENT])
     plant = _plant(parent.data.params)
     contexts = np.asarray(result["policy_means"]["contexts"], dtype=float)
@@ -149,6 +158,7 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4) -> dict:
     picks = [usable[k] for k in pick_pushes(contexts[usable], n)]
     fig, axes = plt.subplots(1, len(picks), figsize=(3.6 * len(picks), 4.2), squeeze=False)
     summary = {"trial_run": run.info.run_id, "trial": run.data.tags.get("vip.trial")}
+    summary["line"] = parent.info.run_name
     summary["balanced_at_end"] = balanced_at_the_end(reader, experiment)
     summary["pushes"] = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -180,7 +190,8 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4) -> dict:
                 }
             )
         fig.suptitle(
-            f"Figure 6: learned 4-link strategies (trial {summary['trial']} of {experiment})",
+            f"Figure 6: learned 4-link strategies ({summary['line']} trial {summary['trial']} "
+            f"of {experiment})",
             fontsize=10,
         )
         fig.tight_layout()

@@ -224,7 +224,7 @@ def figure_6(ctx: Context) -> str:
             "check": "-",
             "commit": commit,
             "ours": f"{balanced} of the {len(pushes)} drawn pushes balanced "
-            f"(trial {summary['trial']})",
+            f"({summary.get('line', 'VIP')} trial {summary['trial']})",
         }
     )
     rows = []
@@ -243,7 +243,8 @@ def figure_6(ctx: Context) -> str:
         )
     return (
         f"## Figure 6: learned 4-link strategies (`vip-sweep figure6`)\n\n![]({rel})\n\n"
-        f"The plans the best Figure 5b trial (trial {summary['trial']}) learned for the pushes "
+        f"The plans the best Figure 5b trial of {summary.get('line', 'VIP')} (trial "
+        f"{summary['trial']}; the paper's Figure 6 shows VIP's) learned for the pushes "
         "with the largest share on the shank, thigh, trunk and arms; the Meshcat animations "
         "are artifacts of the MLflow run.\n\n"
         + table(["push", "F [N s]", "outcome", "T [s]", "cost", "Meshcat"], rows)

@@ -160,3 +160,13 @@ def test_figure_5b_shows_each_lines_final_cost(store, tmp_path):
     assert len(finals) == 2
     cost_row = next(r for r in section.splitlines() if r.startswith("| vip-i") and "e+0" in r)
     assert f"| {num(float(np.median(finals)))} [" in cost_row
+
+
+def test_figure6_draws_the_vip_line_unless_told_otherwise(store):
+    from sweep.figure6 import pick_trial
+
+    reader = StoreReader(store)
+    run, _ = pick_trial(reader, FIG5B["name"])  # the smoke store's only line is VIP's
+    assert run.data.tags["vip.trial"] in ("0", "1")
+    with pytest.raises(LookupError, match="no finished cmaes trial"):
+        pick_trial(reader, FIG5B["name"], learner="cmaes")
