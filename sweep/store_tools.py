@@ -67,7 +67,8 @@ def relocate(store) -> int:
 
 
 def slim(src, dst) -> dict:
-    """Copy the store ``src`` to ``dst`` without per-trial metric histories; sizes in bytes."""
+    """Copy the store ``src`` to ``dst`` without per-trial metric histories and without the
+    artifacts of deleted runs; sizes in bytes."""
     src, dst = Path(src).resolve(), Path(dst).resolve()
     if not (src / "mlflow.db").is_file():
         raise FileNotFoundError(f"no MLflow store at {src} (no mlflow.db)")
@@ -85,12 +86,23 @@ def slim(src, dst) -> dict:
             f"AND key NOT LIKE 'final\\_%' ESCAPE '\\' AND key NOT IN ({marks})",
             KEEP,
         ).rowcount
+        # deleted runs (withdrawn claims, superseded figure6 runs) stay rows, as MLflow keeps
+        # them, but their artifacts are not worth shipping (a figure6 run holds ~9 MB)
+        gone = [
+            r for (r,) in con.execute("SELECT run_uuid FROM runs WHERE lifecycle_stage = 'deleted'")
+        ]
+    dropped = 0
+    for run_id in gone:
+        for directory in (dst / "mlruns").glob(f"*/{run_id}"):
+            shutil.rmtree(directory)
+            dropped += 1
     con = sqlite3.connect(dst / "mlflow.db")
     con.execute("VACUUM")
     con.close()
     relocate(dst)
     return {
         "rows_deleted": deleted,
+        "artifact_dirs_dropped": dropped,
         "before": (src / "mlflow.db").stat().st_size + _size(src / "mlruns"),
         "after": (dst / "mlflow.db").stat().st_size + _size(dst / "mlruns"),
     }

@@ -163,10 +163,22 @@ def test_vip_single_is_the_per_trial_mean_over_its_points():
 
 
 def test_a_slim_copy_renders_the_same_report_and_points_at_itself(store, tmp_path):
-    from sweep.store_tools import slim
+    from sweep.store_tools import relocate, slim
 
+    source = tmp_path / "source"
+    shutil.copytree(store, source)
+    relocate(source)  # so that the new artifact lands in the copy
+    client = MlflowClient(tracking.default_tracking_uri(source))
+    doomed = client.create_run("1").info.run_id  # a deleted run with an artifact
+    (tmp_path / "big.txt").write_text("x" * 1000)
+    client.log_artifact(doomed, str(tmp_path / "big.txt"))
+    client.delete_run(doomed)
+    assert list(source.glob(f"mlruns/*/{doomed}"))
+    store = source
     before = render(store, tmp_path / "a", smoke=True).read_text()
     sizes = slim(store, tmp_path / "results")
+    assert sizes["artifact_dirs_dropped"] == 1
+    assert not list((tmp_path / "results").glob(f"mlruns/*/{doomed}"))
     assert sizes["rows_deleted"] > 0 and sizes["after"] < sizes["before"]
     reader = StoreReader(tmp_path / "results")
     runs = tracking.search(reader.client, ["1", "2"], "tags.`vip.role` = 'trial'")
