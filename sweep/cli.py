@@ -43,15 +43,18 @@ def cli():
 @click.option("--progress/--no-progress", default=True)
 @click.option("--reuse-stale", is_flag=True, help="Keep trials stored by other code/settings.")
 @click.option("--rerun-stale", is_flag=True, help="Delete such trials and run them again.")
+@click.option(
+    "--only", "only", multiple=True, metavar="VARIANT", help="Run only this variant's points."
+)
 def run(
     config_path, overrides, ray_address, tracking_uri, store, workers, output_dir, progress,
-    reuse_stale, rerun_stale,
+    reuse_stale, rerun_stale, only,
 ):  # fmt: skip
     """Run every (sweep point, seed) trial of CONFIG that MLflow does not hold yet."""
     from sweep import config as config_mod
 
     try:
-        config = config_mod.load(config_path, list(overrides))
+        config = config_mod.select_variants(config_mod.load(config_path, list(overrides)), only)
     except ConfigError as exc:
         click.echo(f"vip-sweep: invalid config: {exc}", err=True)
         sys.exit(2)

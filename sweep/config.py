@@ -9,7 +9,7 @@ This module is the entry point the rest of ``sweep`` imports.
 
 from __future__ import annotations
 
-from sweep.expansion import validate
+from sweep.expansion import select_variants, validate
 from sweep.loading import apply_overrides, load, parse_value
 from sweep.schema import Config, ConfigError, Point, full_hyper
 
@@ -21,5 +21,6 @@ __all__ = [
     "full_hyper",
     "load",
     "parse_value",
+    "select_variants",
     "validate",
 ]

@@ -10,6 +10,7 @@ fail here and not in a worker.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import logging
@@ -169,6 +170,26 @@ def validate(raw: dict, path="<config>", dry_run: bool = True) -> Config:
     if dry_run:
         _dry_run(config, plant_name, plant_options)
     return config
+
+
+def select_variants(config: Config, names) -> Config:
+    """The config with only the points of the variants ``names`` (``vip-sweep run --only``).
+
+    For running some lines of a figure (e.g. Figure 5a's VIP-I and VIP-M before its ten
+    VIP-single points). Nothing else changes, so the trials keep their resume keys and a
+    later run of the whole config counts them as finished. An unknown name is an error
+    naming the config and the variants it has.
+    """
+    names = list(names)
+    if not names:
+        return config
+    have = list(dict.fromkeys(p.variant for p in config.points))
+    unknown = [n for n in names if n not in have]
+    if unknown:
+        raise ConfigError(
+            config.path, "--only", unknown[0], f"no such variant; the config has {have}"
+        )
+    return dataclasses.replace(config, points=[p for p in config.points if p.variant in names])
 
 
 def _check_base_learner(path, learner_cfg: dict, base_hyper: dict) -> None:

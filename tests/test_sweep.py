@@ -176,6 +176,25 @@ def test_resume_runs_only_missing_trials_and_replaces_half_written_runs(ray_clie
     assert (report.ran, report.skipped) == (0, 4)
 
 
+def test_only_runs_the_named_variants_and_the_whole_config_resumes_the_rest(ray_client, tmp_path):
+    """``run --only VIP-I`` runs that variant's points; the whole config then runs just the
+    other variant's, the first trials counted as finished (their resume keys unchanged)."""
+    config, path = small_config(tmp_path, name="only", trials=1, sweep={"N": [200, 300]})
+    some = cfg.select_variants(config, ["VIP-I"])
+    assert [p.label for p in some.points] == ["VIP-I N=200", "VIP-I N=300"]
+    report, client = sweep(some, tmp_path)
+    assert (report.ran, report.skipped) == (2, 0)
+    done = {r.data.tags["vip.point_key"] for r in runs(client, report.experiment_id, "trial")}
+    assert done == {config.point_key(p) for p in config.points if p.variant == "VIP-I"}
+    report, _ = sweep(config, tmp_path)
+    assert (report.ran, report.skipped) == (2, 2)
+    assert cfg.select_variants(config, []) is config
+    out = run_cli(["run", str(path), "--only", "VIP-X"], cwd=tmp_path)
+    assert out.returncode == 2
+    assert "only.yaml: key '--only': value 'VIP-X': no such variant" in out.stderr
+    assert "['VIP-M', 'VIP-I']" in out.stderr
+
+
 def test_a_raising_trial_is_reported_and_the_others_go_on(ray_client, tmp_path):
     config, path = small_config(
         tmp_path,
