@@ -6,7 +6,9 @@ A plant is any object with
 - ``context_low`` / ``context_high`` (arrays of shape ``(context_dim,)``, natural units),
 - ``sample_contexts(n, rng) -> (n, context_dim)`` in natural units,
 - ``evaluate(contexts, params) -> EvaluationResult`` with ``params`` scaled to ``[0, 1]``
-  and ``result.cost`` of shape ``(n,)``, lower is better.
+  and ``result.cost`` of shape ``(n,)``, lower is better,
+- optionally ``start_params`` (``(param_dim,)`` in ``[0, 1]``, or None): a nominal plan that
+  ``sweep`` hands to learners taking ``mean0`` as where their search starts.
 
 Learners in ``vip/`` only see these attributes, so a user's own plant needs nothing from
 this module; :class:`EvaluationResult` is offered for convenience.

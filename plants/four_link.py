@@ -81,6 +81,8 @@ class FourLinkPushRecovery(PushRecoveryPlant):
         force_seed: int = 0,
         dt: float = 0.005,
         effort_dt: float = 0.1,
+        start_kp: float | None = None,
+        start_kd: float | None = None,
     ):
         name = type(self).__name__
         if n_forces is not None and not (isinstance(n_forces, int) and n_forces >= 1):
@@ -90,7 +92,7 @@ class FourLinkPushRecovery(PushRecoveryPlant):
         for key, value in (("force_norm", force_norm), ("force_noise", force_noise)):
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} option {key} must be a number >= 0, got {value!r}")
-        super().__init__(dt=dt, effort_dt=effort_dt)
+        super().__init__(dt=dt, effort_dt=effort_dt, start_kp=start_kp, start_kd=start_kd)
         self.n_forces, self.force_seed = n_forces, int(force_seed)
         self.force_norm, self.force_noise = float(force_norm), float(force_noise)
         self.forces = (

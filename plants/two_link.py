@@ -62,6 +62,8 @@ class TwoLinkPushRecovery(PushRecoveryPlant):
         force_range: tuple[float, float] = (0.0, 25.0),
         dt: float = 0.01,
         effort_dt: float = 0.1,
+        start_kp: float | None = None,
+        start_kd: float | None = None,
     ):
         lo, hi = _pair("force_range", force_range)
         if not lo <= hi:
@@ -77,7 +79,7 @@ class TwoLinkPushRecovery(PushRecoveryPlant):
             raise ValueError(
                 f"TwoLinkPushRecovery option force must be a number or None, got {force!r}"
             )
-        super().__init__(dt=dt, effort_dt=effort_dt)
+        super().__init__(dt=dt, effort_dt=effort_dt, start_kp=start_kp, start_kd=start_kd)
         self.force = None if force is None else float(force)
         self.force_noise = (nlo, nhi)
         self.force_range = (lo, hi)

@@ -42,6 +42,7 @@ class ActorPlant:
         self.param_dim = self.local.param_dim
         self.context_low = getattr(self.local, "context_low", None)
         self.context_high = getattr(self.local, "context_high", None)
+        self.start_params = getattr(self.local, "start_params", None)
         self.actors = []
         for i in range(n_actors):
             opts = {"num_cpus": 1}

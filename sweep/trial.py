@@ -43,19 +43,30 @@ def build_plant(spec: dict, placement_group=None):
     return plants.make(spec["plant"], **spec["plant_options"])
 
 
-def plant_box(learner: str, plant, hyper: dict) -> dict:
-    """``context_low``/``context_high`` of the plant, for a learner whose constructor takes them.
+# what a plant may tell a learner: the plant's attribute -> the learner's hyperparameter
+PLANT_GIVES = {
+    "context_low": "context_low",
+    "context_high": "context_high",
+    "start_params": "mean0",
+}
 
-    A learner that builds features over the situations (FD-PG's grid of centres) must know
-    the box the situations come from, not guess it from its first batch (with ``batch_size:
-    1`` that is a single point). A box given in the config's ``hyper`` wins.
+
+def plant_given(learner: str, plant, hyper: dict) -> dict:
+    """What the plant knows and the learner takes: its box and its start plan.
+
+    ``context_low``/``context_high``: a learner that builds features over the situations
+    (FD-PG's grid of centres) must know the box the situations come from, not guess it from
+    its first batch (with ``batch_size: 1`` that is a single point). ``start_params`` (a
+    nominal plan, e.g. the push-recovery robots' ``start_kp``/``start_kd``) becomes ``mean0``
+    of every learner that has one, so all lines of a config start from the same plan. A
+    value given in the config's ``hyper`` wins.
     """
     accepted = vip.learner_parameters(learner)
-    box = {}
-    for key in ("context_low", "context_high"):
-        if key in accepted and key not in hyper and getattr(plant, key, None) is not None:
-            box[key] = [float(x) for x in getattr(plant, key)]
-    return box
+    given = {}
+    for attr, key in PLANT_GIVES.items():
+        if key in accepted and key not in hyper and getattr(plant, attr, None) is not None:
+            given[key] = [float(x) for x in getattr(plant, attr)]
+    return given
 
 
 def run_trial(
@@ -81,7 +92,7 @@ def run_trial(
                 context_dim=plant.context_dim,
                 param_dim=plant.param_dim,
                 seed=seeds["learner_seed"],
-                **plant_box(spec["learner"], plant, spec["hyper"]),
+                **plant_given(spec["learner"], plant, spec["hyper"]),
                 **spec["hyper"],
             )
         )

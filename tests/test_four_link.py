@@ -50,3 +50,25 @@ def test_lqr_recovers_small_pushes_and_fails_most_large_ones(four):
         assert all(four.lqr_rollout([scale * d], K).fall_time == 5.0 for d in directions)
     failed = sum(four.lqr_rollout([25.0 * d], K).fall_time < 5.0 for d in directions)
     assert failed >= 12
+
+
+def test_the_start_plan_with_stiffer_gains_holds_pushes_the_all_half_plan_does_not(four):
+    """``start_kp``/``start_kd`` (ours): the upright hold with Kp at 0.7 and Kd at 1.0 of
+    their log ranges balances all 16 default directions at 5 N s, the all-0.5 plan (the
+    learners' default start) falls at some of them; the gains decode as asked."""
+    stiff = plants.make("four_link", start_kp=0.7, start_kd=1.0)
+    assert four.start_params is None
+    w = stiff.start_params
+    assert w.shape == (39,) and np.all(w[:-8] == 0.5)
+    plan = stiff.decode(w)
+    lo, hi = np.log(stiff.spec.kp_range).T
+    np.testing.assert_allclose(np.log(plan.kp), lo + 0.7 * (hi - lo))
+    np.testing.assert_allclose(plan.kd, stiff.spec.kd_range[:, 1])
+    pushes = 5.0 * four.forces / 25.0
+    held = stiff.evaluate(pushes, np.tile(w, (16, 1)))
+    assert np.all(held.fall_time == 5.0)
+    assert np.any(four.evaluate(pushes, np.full((16, 39), 0.5)).fall_time < 5.0)
+    only_kd = plants.make("four_link", start_kd=1.0).start_params
+    assert np.all(only_kd[-8:-4] == 0.5) and np.all(only_kd[-4:] == 1.0)
+    with pytest.raises(ValueError, match="start_kp must be None or in \\[0, 1\\], got 1.5"):
+        plants.make("four_link", start_kp=1.5)

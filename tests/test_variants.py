@@ -12,7 +12,7 @@ import pytest
 
 import plants
 import vip
-from sweep.trial import plant_box, run_trial, trial_seeds
+from sweep.trial import plant_given, run_trial, trial_seeds
 from vip import i_projection as ip
 from vip.reward import clamp_log_target, gaussian_cost_model, log_target, temper
 from vip.vip_learner import log_gaussian_kernel, standardise, vip_policy
@@ -38,17 +38,17 @@ class WideBowl:
 
 def test_the_sweep_hands_the_plant_box_only_to_learners_that_take_it():
     plant = plants.make("cannon")
-    box = plant_box("fd-pg", plant, {})
+    box = plant_given("fd-pg", plant, {})
     np.testing.assert_allclose(box["context_low"], plant.context_low)
     np.testing.assert_allclose(box["context_high"], plant.context_high)
-    assert plant_box("fd-pg", plant, {"context_low": [1.0, 0.0]}).keys() == {"context_high"}
-    assert plant_box("vip-i", plant, {}) == {}
-    assert plant_box("cmaes", plant, {}) == {}
+    assert plant_given("fd-pg", plant, {"context_low": [1.0, 0.0]}).keys() == {"context_high"}
+    assert plant_given("vip-i", plant, {}) == {}
+    assert plant_given("cmaes", plant, {}) == {}
 
 
 def test_fd_pg_with_batch_size_1_spans_the_box_not_its_first_situation():
     plant = WideBowl()
-    box = plant_box("fd-pg", plant, {})
+    box = plant_given("fd-pg", plant, {})
     with_box = vip.make_learner("fd-pg", context_dim=1, param_dim=2, seed=0, **box)
     without = vip.make_learner("fd-pg", context_dim=1, param_dim=2, seed=0)
     first = np.array([[3.0]])

@@ -164,14 +164,37 @@ class HistoryLearner(Learner):
     """A learner that computes its policy for each situation from the last ``N`` samples.
 
     Subclasses implement ``_policy(s0, s, w, C) -> (mean, cov)`` on the window. With fewer
-    than ``min_samples`` samples the policy is the uniform distribution on the parameter
-    box (reported as mean 0.5 and covariance ``I / 12``, and sampled uniformly): there is
-    nothing to fit yet.
+    than ``min_samples`` samples there is nothing to fit yet: the policy is the uniform
+    distribution on the parameter box (reported as mean 0.5 and covariance ``I / 12``, and
+    sampled uniformly), or, where ``mean0`` is given, ``N(mean0, diag(start_var))`` (clipped
+    to the box) with the learner's :meth:`_start_var` (``I / 12``; VIP: its
+    ``init_action_var``).
+
+    ``mean0`` is ours, not the paper's (which does not say where its search starts): a plant
+    may know a nominal plan (``plants`` ``start_params``, e.g. the push-recovery robots'
+    upright hold with stiffer gains), and every learner with a starting mean takes it under
+    this one name, so a comparison gives them all the same start.
     """
 
     min_samples = 2
     # the history window; subclasses add their own to a copy of this
-    parameters = {"N": hp.Int(1000, "history window: the last N samples", window=True)}
+    parameters = {
+        "N": hp.Int(1000, "history window: the last N samples", window=True),
+        "mean0": hp.Start("start of the search before any data (None: uniform on the box)"),
+    }
+
+    def _start_var(self) -> np.ndarray:
+        """Per-parameter variance of the start ``N(mean0, .)``."""
+        return np.full(self.param_dim, UNIFORM_VAR)
+
+    def _start(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The policy before ``min_samples`` samples: means ``(n, d)``, covariances."""
+        d = self.param_dim
+        if self._hp["mean0"] is None:
+            mean, cov = np.full(d, 0.5), np.eye(d) * UNIFORM_VAR
+        else:
+            mean, cov = self._hp["mean0"], np.diag(self._start_var())
+        return np.broadcast_to(mean, (n, d)).copy(), np.broadcast_to(cov, (n, d, d)).copy()
 
     def _reset(self) -> None:
         self._history = None
@@ -193,14 +216,14 @@ class HistoryLearner(Learner):
     def policy(self, context) -> tuple[np.ndarray, np.ndarray]:
         s0 = self._check_context(context)
         if len(self.history) < self.min_samples:
-            return np.full(self.param_dim, 0.5), np.eye(self.param_dim) * UNIFORM_VAR
+            means, covs = self._start(1)
+            return means[0], covs[0]
         return self._policy(s0, *self.history.arrays())
 
     def policies(self, contexts) -> tuple[np.ndarray, np.ndarray]:
         contexts = self._check_contexts(contexts)
-        n, d = contexts.shape[0], self.param_dim
         if len(self.history) < self.min_samples:
-            return np.full((n, d), 0.5), np.broadcast_to(np.eye(d) * UNIFORM_VAR, (n, d, d)).copy()
+            return self._start(contexts.shape[0])
         return self._policies(contexts, *self.history.arrays())
 
     def ask(self, contexts) -> np.ndarray:
@@ -211,7 +234,11 @@ class HistoryLearner(Learner):
         """
         contexts = self._check_contexts(contexts)
         if len(self.history) < self.min_samples:
-            return self.rng.uniform(size=(contexts.shape[0], self.param_dim))
+            n = contexts.shape[0]
+            if self._hp["mean0"] is None:
+                return self.rng.uniform(size=(n, self.param_dim))
+            cov = np.diag(self._start_var())
+            return np.clip(sample_gaussian(self.rng, self._hp["mean0"], cov, n), 0.0, 1.0)
         distinct, first, which = np.unique(contexts, axis=0, return_index=True, return_inverse=True)
         order = np.argsort(first)  # compute in order of first appearance
         means, covs = self.policies(distinct[order])

@@ -101,6 +101,7 @@ class ContextualCMAES(Learner):
         ),
         "features": hp.Features("quadratic", "context features of the mean"),
         "baseline_features": hp.Features("quadratic", "context features of the baseline"),
+        "mean0": hp.Start("the mean before the first update (None: 0.5)"),
         "ridge": hp.Real(1e-6, "relative ridge of the fits", allow_zero=True),
     }
 
@@ -121,7 +122,9 @@ class ContextualCMAES(Learner):
     # -- the policy ------------------------------------------------------------------
     def _means(self, contexts: np.ndarray) -> np.ndarray:
         if self.A is None:
-            return np.full((contexts.shape[0], self.param_dim), 0.5)
+            m = self._hp["mean0"]
+            start = np.full(self.param_dim, 0.5) if m is None else np.asarray(m, float)
+            return np.broadcast_to(start, (contexts.shape[0], self.param_dim)).copy()
         return self.phi(contexts) @ self.A
 
     def _cov(self) -> np.ndarray:

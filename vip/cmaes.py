@@ -40,6 +40,7 @@ class CMAES(Learner):
         "sigma0": hp.Real(0.3, "initial step size"),
         "popsize": hp.Int(None, "population (None: the first ask's batch)", minimum=2),
         "report": hp.Choice("mean", ("mean", "best"), "policy() at the mean or the best so far"),
+        "mean0": hp.Start("x0, where the search starts (None: 0.5, the box's centre)"),
     }
 
     def _reset(self) -> None:
@@ -68,10 +69,12 @@ class CMAES(Learner):
             }
             if self._popsize is not None:
                 options["popsize"] = self._popsize
-            self._es = cma.CMAEvolutionStrategy(
-                np.full(self.param_dim, 0.5), self._hp["sigma0"], options
-            )
+            self._es = cma.CMAEvolutionStrategy(self._mean0(), self._hp["sigma0"], options)
         return self._es
+
+    def _mean0(self) -> np.ndarray:
+        m = self._hp["mean0"]
+        return np.full(self.param_dim, 0.5) if m is None else np.array(m, dtype=float)
 
     def ask(self, contexts) -> np.ndarray:
         contexts = self._check_contexts(contexts)

@@ -131,6 +131,7 @@ class CREPS(Learner):
         "n_samples_per_update": hp.Int(300, "window of the last samples", minimum=2, window=True),
         "train_freq": hp.Int(50, "episodes between updates"),
         "features": hp.Features("quadratic", "context features of the mean"),
+        "mean0": hp.Start("the mean of the initial policy (None: 0.5)"),
         "ridge": hp.Real(1e-6, "relative ridge of the mean fit", allow_zero=True),
         "min_eta": hp.Real(1e-8, "floor of the dual's eta"),
         "min_var": hp.Real(1e-10, "added to Sigma's diagonal", allow_zero=True),
@@ -148,7 +149,9 @@ class CREPS(Learner):
     # -- the policy ------------------------------------------------------------------
     def _means(self, contexts: np.ndarray) -> np.ndarray:
         if self.A is None:
-            return np.full((contexts.shape[0], self.param_dim), 0.5)
+            m = self._hp["mean0"]
+            start = np.full(self.param_dim, 0.5) if m is None else np.asarray(m, float)
+            return np.broadcast_to(start, (contexts.shape[0], self.param_dim)).copy()
         return self.phi(contexts) @ self.A
 
     def policies(self, contexts) -> tuple[np.ndarray, np.ndarray]:

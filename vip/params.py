@@ -201,6 +201,36 @@ class Box(Param):
         return np.broadcast_to(np.asarray(value, float), (d,))
 
 
+class Start(Param):
+    """``None`` or a point of the scaled parameter box ``[0, 1]^param_dim`` (a scalar is
+    broadcast): where a learner's search starts (``mean0``)."""
+
+    kind = "start"
+
+    def __init__(self, doc=""):
+        super().__init__(None, doc, none=True)
+
+    def coerce(self, name, value):
+        if value is None:
+            return None
+        values = value if isinstance(value, list) else [value]
+        if not values or not all(_is_number(v) for v in values):
+            raise ParamError(name, value, f"{name} must be a number or a list of numbers")
+        return value
+
+    def _check(self, name, value, dims):
+        self.coerce(name, value)
+        x = np.asarray(value, dtype=float)
+        if not np.all((x >= 0.0) & (x <= 1.0)):
+            raise ValueError(f"{name} must lie in the parameter box [0, 1], got {value!r}")
+        if dims is None:
+            return value
+        d = dims["param_dim"]
+        if x.shape not in ((d,), ()):
+            raise ValueError(f"{name} must have {d} entries (param_dim), got {x.size}")
+        return np.broadcast_to(x, (d,)).copy()
+
+
 class Features(Param):
     """Context features: ``"linear"``, ``"quadratic"`` or a callable (:mod:`vip.features`)."""
 

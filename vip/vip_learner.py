@@ -307,7 +307,14 @@ class VIP(HistoryLearner):
         self.last_policy: PolicyResult | None = None
 
     def _options(self) -> dict:
-        return {name: self._hp[name] for name in self.parameters if name != "N"}
+        return {name: self._hp[name] for name in self.parameters if name not in ("N", "mean0")}
+
+    def _start_var(self) -> np.ndarray:
+        """VIP starts where it is told with its own action spread, ``init_action_var`` (the
+        fixed ``sigma^2`` of VIP-diag); an infinite one (flat ``Sigma_0``) falls back to the
+        uniform box's ``1 / 12``."""
+        var = np.broadcast_to(np.asarray(self._hp["init_action_var"], float), (self.param_dim,))
+        return np.where(np.isfinite(var), var, 1.0 / 12.0)
 
     def _policy(self, s0, s, w, C) -> tuple[np.ndarray, np.ndarray]:
         centre, scale = standardise(s)

@@ -29,18 +29,47 @@ class PushRecoveryPlant:
     onset: bool
     context_dim: int
 
-    def __init__(self, dt: float = 0.01, effort_dt: float = 0.1):
+    def __init__(
+        self,
+        dt: float = 0.01,
+        effort_dt: float = 0.1,
+        start_kp: float | None = None,
+        start_kd: float | None = None,
+    ):
         name = type(self).__name__
         for key, value, top in (("dt", dt, 0.02), ("effort_dt", effort_dt, 1.0)):
             if not (isinstance(value, int | float) and math.isfinite(value) and 0 < value <= top):
                 raise ValueError(f"{name} option {key} must be in (0, {top}] s, got {value!r}")
+        for key, value in (("start_kp", start_kp), ("start_kd", start_kd)):
+            if value is not None and not (isinstance(value, int | float) and 0 <= value <= 1):
+                raise ValueError(f"{name} option {key} must be None or in [0, 1], got {value!r}")
+        self.start_kp, self.start_kd = start_kp, start_kd
         ratio = effort_dt / dt
         if abs(ratio - round(ratio)) > 1e-6:
             raise ValueError(f"{name} option effort_dt={effort_dt} must be a multiple of dt={dt}")
         self.dt, self.effort_dt = float(dt), float(effort_dt)
         self.plan = self.movement_plan()
         self.param_dim = self.plan.param_dim
+        self.start_params = self._start_params()
         self._sim: EpisodeSimulator | None = None
+
+    def _start_params(self) -> np.ndarray | None:
+        """The nominal plan learners may start from (``mean0``), or None (their own start).
+
+        Ours, not the paper's: the plan "stand upright" (every timing and via-point at 0.5)
+        with every joint's ``Kp`` at ``start_kp`` and ``Kd`` at ``start_kd`` of their log
+        ranges (0.5 where only the other is given). The all-0.5 plan's gains sit below what
+        holding the 4-link robot upright against a push needs; with ``start_kp = 0.7``,
+        ``start_kd = 1.0`` the upright hold balances every Figure 5b direction at 5 N s
+        (``tests/test_four_link.py``).
+        """
+        if self.start_kp is None and self.start_kd is None:
+            return None
+        n = self.spec.n
+        w = np.full(self.param_dim, 0.5)
+        w[-2 * n : -n] = 0.5 if self.start_kp is None else self.start_kp
+        w[-n:] = 0.5 if self.start_kd is None else self.start_kd
+        return w
 
     # -- pickling: the Drake objects stay behind
 

@@ -1,0 +1,23 @@
+# Figure 5b from the stiff upright start (ours, not the paper's): four_link_fig5b.yaml with
+# every learner's search starting at the plant's start plan (start_kp 0.7, start_kd 1.0:
+# the upright hold that balances the 16 directions at 5 N s, tests/test_four_link.py)
+# instead of their defaults (VIP: uniform on the box; C-REPS, C-CMA-ES: all 0.5). All else
+# as four_link_fig5b.yaml, so the start is the only difference; the report shows both.
+# On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
+# trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
+name: fig5b-four-link-start
+description: Figure 5b from the stiff upright start - VIP-I (diag), C-REPS, C-CMA-ES.
+seed: 0
+trials: 3
+plant:
+  name: four_link
+  options: {n_forces: 16, force_norm: 25.0, force_noise: 2.5, start_kp: 0.7, start_kd: 1.0}
+  actors: 4
+budget: {episodes: 60000, batch_size: 30, checkpoint_every: 3000}
+evaluation: {every: 600, n_eval: 16}
+metric: success
+learner: {name: vip-i, hyper: {n_act: 10, P_z: 1e5, learn_sigma: false, init_action_var: 0.05}}
+variants:
+  VIP-I: {projection: I}
+  C-REPS: {learner: creps}
+  C-CMA-ES: {learner: ccmaes}
