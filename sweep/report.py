@@ -49,6 +49,7 @@ def render(
         fig5a.figure_5a(ctx),
         robots.figure_5b(ctx),
         single.single_push(ctx),
+        single.figure_5b_start(ctx),
         cannon.sweep_heatmaps(ctx),
         cannon.line_search(ctx),
         robots.figure_6(ctx),

@@ -6,11 +6,16 @@ balances nothing can be read: a single push that is learnable while the 16 are n
 at the multi-situation learning; a single push that is not points at the exploration from
 the movement plan's start. The ladder (``configs/four_link_ladder.yaml``) then scales one
 direction from 2.5 to 20 N s: up to which push does learning from the start succeed?
+The start ladder (``configs/four_link_start.yaml``) and Figure 5b from the start
+(``configs/four_link_fig5b_start.yaml``) repeat the ladder and Figure 5b with every learner
+starting from the stiffer upright hold (the plant's ``start_kp``/``start_kd``), the start
+being the only difference; the 5b section draws each learner from both starts.
 """
 
 from __future__ import annotations
 
-from sweep.report_lines import Context, line, table
+from sweep import report_plots as plots
+from sweep.report_lines import Context, line, row, table
 from sweep.report_robots import cpu_text
 
 
@@ -59,6 +64,14 @@ INTRO = {
         "at every one of these pushes, so each row asks whether local search from the start "
         "finds a balancing plan at all, and up to which push.",
     ),
+    "start": (
+        "4-link push ladder from the stiff upright start",
+        "The ladder above at |F| = 5 ... 25 N s with one change: every learner starts from "
+        "the plant's start plan (`start_kp: 0.7`, `start_kd: 1.0`: upright, with Kp at 0.7 "
+        "and Kd at 1.0 of their log ranges; VIP samples its first batch from N(start, "
+        "init_action_var), CMA-ES starts its mean there). That plan alone balances the 16 "
+        "Figure 5b directions at 5 N s; does learning from it get further?",
+    ),
 }
 
 
@@ -76,3 +89,54 @@ def single_push(ctx: Context) -> str:
             "(T-5)^2.\n\n" + table(HEADER, rows)
         )
     return "\n\n".join(sections)
+
+
+START_NOTE = (
+    "Ours, not the paper's: `configs/four_link_fig5b_start.yaml` is Figure 5b with every "
+    "learner starting from the stiff upright hold (`start_kp: 0.7`, `start_kd: 1.0`) instead "
+    "of its default start (VIP: uniform on the box; C-REPS, C-CMA-ES: all 0.5); all else "
+    "equal. Solid: from the stiff start; dashed: the same learner in Figure 5b's run."
+)
+
+
+def figure_5b_start(ctx: Context) -> str:
+    """Figure 5b from the stiff start against each learner's default start; empty if not run."""
+    exp = ctx.exp("5b-start")
+    if exp is None:
+        return ""
+    base = ctx.exp("5b")
+    base_variants = {} if base is None else base.by_variant()
+    curves, costs, rows, finals, start_lines = [], [], [], [], []
+    for variant, points in exp.by_variant().items():
+        s = line(f"{variant}, stiff start", points, "success")
+        c = line(f"{variant}, stiff start", points, "cost")
+        if s is None or c is None:
+            continue
+        curves.append((s.episodes, s.agg, s.legend(), "-"))
+        costs.append((c.episodes, c.agg, c.legend(), "-"))
+        rows.append([s.name, s.final_text, c.final_text, s.trials_text, s.budget, cpu_text(points)])
+        finals.append(f"{variant} {s.final_text}")
+        start_lines.append(s)
+        old = base_variants.get(variant)
+        s0 = None if old is None else line(f"{variant}, default start", old, "success")
+        c0 = None if old is None else line(f"{variant}, default start", old, "cost")
+        if s0 is not None and c0 is not None:
+            curves.append((s0.episodes, s0.agg, s0.legend(), "--"))
+            costs.append((c0.episodes, c0.agg, c0.legend(), "--"))
+            rows.append(
+                [s0.name, s0.final_text, c0.final_text, s0.trials_text, s0.budget, cpu_text(old)]
+            )
+    if not rows:
+        return ""
+    panels = [{"ylabel": "balanced (fraction of the 16 evaluation pushes)", "lines": curves,
+               "hlines": [(0.9, "90 %")], "fraction": True},
+              {"ylabel": "cost", "log": True, "lines": costs}]  # fmt: skip
+    path, rel = ctx.png("figure5b_start")
+    plots.save(plots.curves_figure(panels, "Figure 5b from the stiff upright start"), path)
+    ours = "balanced at the end: " + "; ".join(finals)
+    row(ctx, "5b (start)", "(not in the paper)", ours, "-", start_lines)
+    header = ["line", "balanced at the end", "final cost", "trials", "budget", "CPU/trial"]
+    return (
+        f"## Figure 5b from the stiff upright start (ours, `{ctx.config('5b-start')}`)\n\n"
+        f"![]({rel})\n\n{START_NOTE}\n\n" + table(header, rows)
+    )

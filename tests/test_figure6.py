@@ -52,11 +52,21 @@ LADDER = {
     "sweep": {"plant.force_norm": [2.5, 5.0]},
 }
 
+STIFF = {"start_kp": 0.7, "start_kd": 1.0}
+FIG5B_START = {
+    **FIG5B,
+    "name": "fig5b-four-link-start-smoke",
+    "trials": 1,
+    "plant": {"name": "four_link", "options": {**FIG5B["plant"]["options"], **STIFF}},
+}
+
 
 @pytest.fixture(scope="module")
 def store(ray_cluster, tmp_path_factory):
     """A store with the tiny sweeps, written by the real runner on the session's Ray."""
-    return write_store(ray_cluster, tmp_path_factory.mktemp("store5b"), (FIG5B, SINGLE, LADDER))
+    return write_store(
+        ray_cluster, tmp_path_factory.mktemp("store5b"), (FIG5B, SINGLE, LADDER, FIG5B_START)
+    )
 
 
 def test_the_count_at_the_16_pushes_is_each_final_mean_simulated_once(store):
@@ -170,3 +180,16 @@ def test_figure6_draws_the_vip_line_unless_told_otherwise(store):
     assert run.data.tags["vip.trial"] in ("0", "1")
     with pytest.raises(LookupError, match="no finished cmaes trial"):
         pick_trial(reader, FIG5B["name"], learner="cmaes")
+
+
+def test_figure_5b_from_the_stiff_start_is_drawn_beside_the_default_start(store, tmp_path):
+    md = render(store, tmp_path / "docs", smoke=True).read_text()
+    section = md.split("## Figure 5b from the stiff upright start")[1].split("\n## ")[0]
+    assert "configs/four_link_fig5b_start_smoke.yaml" in section
+    rows = [r for r in section.splitlines() if r.startswith("| vip-i")]
+    assert [r.split(" | ")[0] for r in rows] == ["| vip-i, stiff start", "| vip-i, default start"]
+    assert "| 1/1 |" in rows[0] and "| 2/2 |" in rows[1]
+    summary = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
+    row = next(r for r in summary if r["figure"] == "5b (start)")
+    assert row["ours"].startswith("balanced at the end: ") and row["trials"] == "1/1"
+    assert (tmp_path / "docs" / "reproduction" / "figure5b_start.png").stat().st_size > 10_000
