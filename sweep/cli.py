@@ -202,15 +202,23 @@ def figures(out_dir, store, tracking_uri):
 @click.option("--n", "n_pushes", default=4, show_default=True, help="How many pushes to draw.")
 @click.option("--smoke", is_flag=True, help="From the Figure 5b smoke experiment.")
 @click.option("--learner", default="vip-i", show_default=True, help="Whose trials to draw.")
+@click.option(
+    "--figure",
+    "key",
+    type=click.Choice(["5b", "5b-start"]),
+    default="5b",
+    show_default=True,
+    help="Figure 5b's run, or Figure 5b from the stiff start (four_link_fig5b_start).",
+)
 @uri_option
 @store_option
-def figure6(n_pushes, smoke, learner, tracking_uri, store):
+def figure6(n_pushes, smoke, learner, key, tracking_uri, store):
     """Figure 6: the learned 4-link strategies of the best Figure 5b trial, logged to MLflow."""
     from sweep.figure6 import figure6 as draw
     from sweep.report_data import StoreReader
     from sweep.report_lines import EXPERIMENTS
 
-    name = EXPERIMENTS["5b"][0] + ("-smoke" if smoke else "")
+    name = EXPERIMENTS[key][0] + ("-smoke" if smoke else "")
     reader = StoreReader(store_for_reading(store, tracking_uri), tracking_uri)
     try:
         summary = draw(reader, name, n_pushes, learner)

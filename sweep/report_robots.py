@@ -175,9 +175,9 @@ def figure_5b(ctx: Context) -> str:
     )
 
 
-def exact_counts(ctx: Context) -> dict[str, list[dict]]:
+def exact_counts(ctx: Context, key: str = "5b") -> dict[str, list[dict]]:
     """The per-trial counts of the newest finished ``figure6`` run, ``{}`` if none."""
-    summary = _figure6_summary(ctx)
+    summary = _figure6_summary(ctx, key)
     return summary.get("balanced_at_end", {}) if summary else {}
 
 
@@ -186,17 +186,17 @@ def count_text(rows: list[dict]) -> str:
     return f"{np.median(k):g} [{min(k)}, {max(k)}] of {rows[0]['of']} ({len(k)} trials)"
 
 
-def _figure6_run(ctx: Context):
+def _figure6_run(ctx: Context, key: str = "5b"):
     runs = [
         r
-        for r in ctx.reader.runs_with_role(ctx.name("5b"), "figure6")
+        for r in ctx.reader.runs_with_role(ctx.name(key), "figure6")
         if r.info.status == "FINISHED"
     ]
     return max(runs, key=lambda r: r.info.start_time) if runs else None
 
 
-def _figure6_summary(ctx: Context) -> dict | None:
-    run = _figure6_run(ctx)
+def _figure6_summary(ctx: Context, key: str = "5b") -> dict | None:
+    run = _figure6_run(ctx, key)
     directory = ctx.reader.artifact_dir(run) if run is not None else None
     if directory is None or not (directory / "figure6.json").is_file():
         return None

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from sweep import report_plots as plots
 from sweep.report_lines import Context, line, row, table
-from sweep.report_robots import cpu_text
+from sweep.report_robots import count_text, cpu_text, exact_counts
 
 
 def _rows(exp) -> list[list[str]]:
@@ -136,7 +136,21 @@ def figure_5b_start(ctx: Context) -> str:
     ours = "balanced at the end: " + "; ".join(finals)
     row(ctx, "5b (start)", "(not in the paper)", ours, "-", start_lines)
     header = ["line", "balanced at the end", "final cost", "trials", "budget", "CPU/trial"]
-    return (
+    text = (
         f"## Figure 5b from the stiff upright start (ours, `{ctx.config('5b-start')}`)\n\n"
         f"![]({rel})\n\n{START_NOTE}\n\n" + table(header, rows)
+    )
+    counts = exact_counts(ctx, "5b-start")
+    if not counts:
+        smoke = " --smoke" if ctx.smoke else ""
+        return text + (
+            "\n\nThe exact count at the 16 pushes: "
+            f"`vip-sweep figure6 --figure 5b-start --store results{smoke}`."
+        )
+    rows = [[label, count_text(c), ", ".join(str(r["balanced"]) for r in c)]
+            for label, c in counts.items()]  # fmt: skip
+    return text + (
+        "\n\nCounted (`vip-sweep figure6 --figure 5b-start`): each finished trial's final "
+        "policy mean simulated once at each of the 16 nominal pushes:\n\n"
+        + table(["line", "balanced of the 16, median [min, max] over trials", "per trial"], rows)
     )

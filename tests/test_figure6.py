@@ -193,3 +193,20 @@ def test_figure_5b_from_the_stiff_start_is_drawn_beside_the_default_start(store,
     row = next(r for r in summary if r["figure"] == "5b (start)")
     assert row["ours"].startswith("balanced at the end: ") and row["trials"] == "1/1"
     assert (tmp_path / "docs" / "reproduction" / "figure5b_start.png").stat().st_size > 10_000
+    assert "`vip-sweep figure6 --figure 5b-start --store results --smoke`" in section
+
+
+def test_figure6_counts_figure_5b_from_the_stiff_start_on_request(store, tmp_path):
+    copy = tmp_path / "store"
+    shutil.copytree(store, copy)
+    args = ["figure6", "--smoke", "--figure", "5b-start", "--n", "1", "--store", str(copy)]
+    out = CliRunner().invoke(cli, args)
+    assert out.exit_code == 0, out.output
+    assert f"of {FIG5B_START['name']}" in out.output
+    counts = balanced_at_the_end(StoreReader(copy), FIG5B_START["name"])["vip-i"]
+    md = render(copy, tmp_path / "docs", smoke=True).read_text()
+    section = md.split("## Figure 5b from the stiff upright start")[1].split("\n## ")[0]
+    assert f"| vip-i | {counts[0]['balanced']} [" in section and "of 16 (1 trials)" in section
+    # the run is logged to the start experiment, not to Figure 5b's
+    reader = StoreReader(copy)
+    assert len(reader.runs_with_role(FIG5B_START["name"], "figure6")) == 1
