@@ -72,6 +72,13 @@ INTRO = {
         "init_action_var), CMA-ES starts its mean there). That plan alone balances the 16 "
         "Figure 5b directions at 5 N s; does learning from it get further?",
     ),
+    "sigma": (
+        "4-link, VIP-diag's fixed exploration sigma^2",
+        "The start ladder's VIP-diag at 10 and 25 N s with its fixed sigma^2 "
+        "(`init_action_var`) at 0.002, 0.005 and 0.02 instead of 0.05 (std 0.22 per "
+        "parameter), from the same stiff start: does a smaller exploration keep and improve "
+        "a good plan? The paper fixes these factors at a value it does not give.",
+    ),
 }
 
 

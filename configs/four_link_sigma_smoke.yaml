@@ -1,0 +1,17 @@
+# Smoke variant of four_link_sigma.yaml: a few episodes.
+name: four-link-sigma-smoke
+description: 4-link, one push from the stiff start, VIP-diag over its fixed sigma^2.
+seed: 0
+trials: 1
+plant:
+  name: four_link
+  options: {n_forces: 1, force_seed: 0, force_noise: 0.0, start_kp: 0.7, start_kd: 1.0}
+  actors: 0
+budget: {episodes: 60, batch_size: 30}
+evaluation: {every: 30, n_eval: 1}
+metric: success
+sweep:
+  plant.force_norm: [10.0]
+  init_action_var: [0.002, 0.02]
+variants:
+  VIP-diag: {learner: vip-i, hyper: {n_act: 10, P_z: 1e5, learn_sigma: false}}
