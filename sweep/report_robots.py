@@ -166,11 +166,16 @@ def figure_5b(ctx: Context) -> str:
             "\n\nThe exact count at the 16 pushes comes with Figure 6 "
             f"(`vip-sweep figure6 --store results{' --smoke' if ctx.smoke else ''}`)."
         )
+    return text + "\n\n" + counts_table(counts, "`vip-sweep figure6`")
+
+
+def counts_table(counts: dict[str, list[dict]], command: str) -> str:
+    """The exact counts at the 16 nominal pushes, a row per line, with what made them."""
     rows = [[label, count_text(c), ", ".join(str(r["balanced"]) for r in c)]
             for label, c in counts.items()]  # fmt: skip
-    return text + (
-        "\n\nCounted: each finished trial's final policy mean simulated once at each of the 16 "
-        "nominal pushes (no noise; `vip-sweep figure6`):\n\n"
+    return (
+        "Counted: each finished trial's final policy mean simulated once at each of the 16 "
+        f"nominal pushes (no noise; {command}):\n\n"
         + table(["line", "balanced of the 16, median [min, max] over trials", "per trial"], rows)
     )
 

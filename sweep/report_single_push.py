@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from sweep import report_plots as plots
 from sweep.report_lines import Context, line, row, table
-from sweep.report_robots import count_text, cpu_text, exact_counts
+from sweep.report_robots import counts_table, cpu_text, exact_counts
 
 
 def _rows(exp) -> list[list[str]]:
@@ -154,10 +154,4 @@ def figure_5b_start(ctx: Context) -> str:
             "\n\nThe exact count at the 16 pushes: "
             f"`vip-sweep figure6 --figure 5b-start --store results{smoke}`."
         )
-    rows = [[label, count_text(c), ", ".join(str(r["balanced"]) for r in c)]
-            for label, c in counts.items()]  # fmt: skip
-    return text + (
-        "\n\nCounted (`vip-sweep figure6 --figure 5b-start`): each finished trial's final "
-        "policy mean simulated once at each of the 16 nominal pushes:\n\n"
-        + table(["line", "balanced of the 16, median [min, max] over trials", "per trial"], rows)
-    )
+    return text + "\n\n" + counts_table(counts, "`vip-sweep figure6 --figure 5b-start`")
