@@ -5,8 +5,10 @@
 # The paper keeps "these factors fixed" at a value it does not give. Here the same task at
 # 10 and 25 N s with sigma^2 = 0.002, 0.005, 0.02 (0.05 is four_link_start.yaml's), all else
 # as four_link_start.yaml: does a smaller exploration keep and improve a good plan?
+# CMA-ES (population 30) lost the same start too (5 N s: 272 at the start, 3525 at the end,
+# with sigma0 = 0.3), so it runs beside VIP at the same spreads: sigma0 = sqrt(sigma^2).
 name: four-link-sigma
-description: 4-link, one push from the stiff start, VIP-diag over its fixed sigma^2.
+description: 4-link, one push from the stiff start, VIP-diag and CMA-ES over their exploration spread.
 seed: 0
 trials: 3
 plant:
@@ -18,6 +20,12 @@ evaluation: {every: 600, n_eval: 1}
 metric: success
 sweep:
   plant.force_norm: [10.0, 25.0]
-  init_action_var: [0.002, 0.005, 0.02]
 variants:
-  VIP-diag: {learner: vip-i, hyper: {n_act: 10, P_z: 1e5, learn_sigma: false}}
+  VIP-diag:
+    learner: vip-i
+    hyper: {n_act: 10, P_z: 1e5, learn_sigma: false}
+    sweep: {init_action_var: [0.002, 0.005, 0.02]}
+  CMA-ES:
+    learner: cmaes
+    hyper: {popsize: 30, report: mean}
+    sweep: {sigma0: [0.0447, 0.0707, 0.141]}

@@ -12,6 +12,12 @@ evaluation: {every: 30, n_eval: 1}
 metric: success
 sweep:
   plant.force_norm: [10.0]
-  init_action_var: [0.002, 0.02]
 variants:
-  VIP-diag: {learner: vip-i, hyper: {n_act: 10, P_z: 1e5, learn_sigma: false}}
+  VIP-diag:
+    learner: vip-i
+    hyper: {n_act: 10, P_z: 1e5, learn_sigma: false}
+    sweep: {init_action_var: [0.002, 0.02]}
+  CMA-ES:
+    learner: cmaes
+    hyper: {popsize: 30, report: mean}
+    sweep: {sigma0: [0.0447, 0.141]}

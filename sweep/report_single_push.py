@@ -73,11 +73,12 @@ INTRO = {
         "Figure 5b directions at 5 N s; does learning from it get further?",
     ),
     "sigma": (
-        "4-link, VIP-diag's fixed exploration sigma^2",
-        "The start ladder's VIP-diag at 10 and 25 N s with its fixed sigma^2 "
-        "(`init_action_var`) at 0.002, 0.005 and 0.02 instead of 0.05 (std 0.22 per "
-        "parameter), from the same stiff start: does a smaller exploration keep and improve "
-        "a good plan? The paper fixes these factors at a value it does not give.",
+        "4-link, the exploration spread from the stiff start",
+        "The start ladder at 10 and 25 N s with a smaller exploration: VIP-diag's fixed "
+        "sigma^2 (`init_action_var`) at 0.002, 0.005 and 0.02 instead of 0.05 (std 0.22 per "
+        "parameter), CMA-ES's `sigma0` at the same spreads (0.0447, 0.0707, 0.141 instead of "
+        "0.3). Does a smaller exploration keep and improve a good plan? The paper fixes "
+        "VIP-diag's factors at a value it does not give.",
     ),
 }
 
