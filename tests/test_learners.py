@@ -181,6 +181,22 @@ def test_every_contextual_learner_improves_on_a_contextual_bowl(name, kwargs, ep
     assert curve.cost[-1] < 0.5 * curve.cost[0], curve.cost
 
 
+def test_cmaes_reports_the_mean_of_what_it_samples_near_a_face_of_the_box():
+    """Regression: ``cma``'s internal mean lies outside the box near a face (optimum 0.95:
+    about 1.14); the reported mean is the one its bounded solutions scatter around, not
+    that point clipped to the face."""
+    optimum = np.array([0.5, 0.95, 0.98])
+    learner = vip.make_learner("cmaes", context_dim=1, param_dim=3, seed=0, mean0=[0.5, 1.0, 1.0])
+    contexts = np.zeros((30, 1))
+    for _ in range(25):
+        params = learner.ask(contexts)
+        learner.tell(contexts, params, np.sum((params - optimum) ** 2, axis=1))
+    assert np.any(learner.es.mean > 1.0)  # the internal mean left the box
+    mean, _ = learner.policy([0.0])
+    np.testing.assert_allclose(mean, optimum, atol=0.02)
+    np.testing.assert_allclose(mean, learner.ask(contexts).mean(axis=0), atol=0.02)
+
+
 def test_cmaes_finds_the_optimum_of_one_situation():
     plant = Bowl()
     learner = vip.make_learner("cmaes", context_dim=1, param_dim=2, seed=0)

@@ -16,7 +16,12 @@ learning rates set for 12: a handicapped CMA-ES.)
 
 ``policy(context)`` is the search distribution ``N(mean, sigma^2 C)``; with
 ``report="best"`` its mean is the best solution seen so far instead, as the paper plots
-CMA-ES ("we use the maximum value seen so far").
+CMA-ES ("we use the maximum value seen so far"). The mean is ``cma``'s ``xfavorite``, the
+distribution's mean mapped into the box as ``cma`` maps every solution it hands out
+(``BoundTransform``). ``cma``'s ``es.mean`` is the unbounded internal mean: near a face of
+the box it lies outside (an optimum at 0.95 puts it at about 1.14), and clipping it gave a
+point at the face that none of the generation's solutions is near (fixed 2026-12-16; every
+CMA-ES evaluation recorded before is of that point, the search itself is unchanged).
 """
 
 from __future__ import annotations
@@ -120,4 +125,5 @@ class CMAES(Learner):
         cov = es.sigma**2 * es.C
         if self._hp["report"] == "best" and self._best[1] is not None:
             return self._best[1].copy(), cov
-        return np.clip(np.asarray(es.mean, dtype=float), 0.0, 1.0), cov
+        mean = np.asarray(es.result.xfavorite, dtype=float)  # the box's view of es.mean
+        return np.clip(mean, 0.0, 1.0), cov
