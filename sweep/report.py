@@ -67,7 +67,10 @@ def render(
         '"(k reused)" beside a trial count: k of the trials were recorded under older code '
         "or settings and kept with `vip-sweep run --reuse-stale` (the same algorithm and "
         "seeds, but not the same floating-point path, so not the same numbers); their "
-        "commits are among the line's.",
+        "commits are among the line's. \"(m clipped mean)\": m of a CMA-ES line's trials "
+        "were evaluated, before 2026-12-16's fix, at cma's internal mean clipped to the box "
+        "instead of its mean in the box (`results/README.md`); their search and their best "
+        "training costs are right, their evaluated costs are not.",
     ]
     if smoke:
         md += ["", "**SMOKE RENDER**: from the `*-smoke` experiments; the numbers mean nothing."]

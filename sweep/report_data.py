@@ -20,9 +20,26 @@ import numpy as np
 from mlflow.tracking import MlflowClient
 
 from sweep import tracking
+from sweep.code_version import TAG as CODE_TAG
 from sweep.stale import REUSED
 
 NOT_SERIES = {"seconds", "cpu_seconds"}  # a trial's one-off metrics (step 0), not curves
+
+
+# Code versions whose CMA-ES ``policy()`` returned cma's internal mean clipped to the box, not
+# its mean in the box (``xfavorite``; fixed in ed057c8, results/README.md): their CMA-ES
+# evaluations are of another point than the one searched around. None: recorded before
+# code versions were (2026-12-15).
+CLIPPED_MEAN = {None, "e755b40a3b444e66", "0e7c01d7af226d8a"}
+
+
+def recorded_code(run) -> str | None:
+    """The code version a trial was computed under (a reused trial's original one)."""
+    was = run.data.tags.get(REUSED)
+    if was and ", code " in was:
+        code = was.split(", code ", 1)[1]
+        return None if code == "None" else code
+    return run.data.tags.get(CODE_TAG)
 
 
 @dataclass
@@ -43,6 +60,7 @@ class Point:
     failed: int = 0
     cpu_seconds: list[float] = field(default_factory=list)  # the trial process's CPU time
     reused: int = 0  # finished trials recorded under older code or settings (--reuse-stale)
+    clipped: int = 0  # CMA-ES trials evaluated at the clipped internal mean (CLIPPED_MEAN)
 
     @property
     def n_trials(self) -> int:
@@ -153,7 +171,7 @@ class StoreReader:
             elif c.info.status == "FAILED":
                 failed += 1
         curves, seconds, cpu_seconds, commits, dirty = [], [], [], [], False
-        reused = 0
+        reused = clipped = 0
         indices = sorted(finished)
         for i in indices:
             run = finished[i]
@@ -167,6 +185,7 @@ class StoreReader:
                 commits.append(commit)
             dirty |= run.data.tags.get("vip.git_dirty") == "true"
             reused += REUSED in run.data.tags
+            clipped += p.get("learner") == "cmaes" and recorded_code(run) in CLIPPED_MEAN
         return Point(
             experiment=exp_name,
             label=p.get("label", parent.info.run_name),
@@ -182,6 +201,7 @@ class StoreReader:
             failed=failed,
             cpu_seconds=cpu_seconds,
             reused=reused,
+            clipped=clipped,
         )
 
     def _curve(self, run) -> dict:

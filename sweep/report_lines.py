@@ -79,6 +79,12 @@ def duration(seconds: float) -> str:
     return f"{seconds / 60:.1f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
 
 
+def trials_text(n: int, of: int, reused: int = 0, clipped: int = 0) -> str:
+    """``n/of (k reused; m clipped mean)``: what a trial count is made of."""
+    notes = [f"{reused} reused"] * bool(reused) + [f"{clipped} clipped mean"] * bool(clipped)
+    return f"{n}/{of}" + (f" ({'; '.join(notes)})" if notes else "")
+
+
 @dataclass
 class Line:
     """One curve: the aggregate over trials and what is said beside it."""
@@ -94,11 +100,12 @@ class Line:
     commits: list[str]
     dirty: bool = False
     reused: int = 0  # of the trials, those kept from older code or settings (--reuse-stale)
+    clipped: int = 0  # of the trials, CMA-ES ones evaluated at the clipped mean
 
     @property
     def trials_text(self) -> str:
         """``n/of``, plus how many of the n were recorded under older code or settings."""
-        return f"{self.n_trials}/{self.of}" + (f" ({self.reused} reused)" if self.reused else "")
+        return trials_text(self.n_trials, self.of, self.reused, self.clipped)
 
     @property
     def final_text(self) -> str:
@@ -146,6 +153,7 @@ def line(name: str, points, series: str) -> Line | None:
         commits,
         any(p.dirty for p in points),
         sum(p.reused for p in points),
+        sum(p.clipped for p in points),
     )
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from sweep.report_lines import Context, duration, line, num, table
+from sweep.report_lines import Context, duration, line, num, table, trials_text
 
 SUMMARY_KEYS = ["figure", "paper", "ours", "check", "trials", "budget", "time", "commit"]
 
@@ -50,9 +50,8 @@ def learner_table(ctx: Context) -> str:
                     p.experiment,
                     p.label,
                     p.learner,
-                    f"{p.n_trials}/{p.trials_expected}"
-                    + (f" ({p.failed} failed)" if p.failed else "")
-                    + (f" ({p.reused} reused)" if p.reused else ""),
+                    trials_text(p.n_trials, p.trials_expected, p.reused, p.clipped)
+                    + (f" ({p.failed} failed)" if p.failed else ""),
                     "-" if c is None else c.final_text,
                     "-" if m is None else f"{metric} {m.final_text}",
                     "-" if c is None else c.budget,

@@ -210,3 +210,27 @@ def test_figure6_counts_figure_5b_from_the_stiff_start_on_request(store, tmp_pat
     # the run is logged to the start experiment, not to Figure 5b's
     reader = StoreReader(copy)
     assert len(reader.runs_with_role(FIG5B_START["name"], "figure6")) == 1
+
+
+def test_cma_es_trials_of_the_clipped_mean_code_are_marked(store, tmp_path):
+    """A CMA-ES trial computed under a code version whose policy() clipped cma's internal
+    mean (sweep.report_data.CLIPPED_MEAN) is counted beside its line; today's are not."""
+    from mlflow.tracking import MlflowClient
+
+    from sweep.code_version import TAG
+
+    assert " clipped mean) |" not in render(store, tmp_path / "a", smoke=True).read_text()
+    copy = tmp_path / "store"
+    shutil.copytree(store, copy)
+    client = MlflowClient(tracking.default_tracking_uri(copy))
+    exp = client.get_experiment_by_name(SINGLE["name"])
+    trials = tracking.search(client, [exp.experiment_id], f"tags.`{tracking.ROLE}` = 'trial'")
+    cma = [r for r in trials if r.info.run_name.startswith("CMA-ES plant.force_seed=0")]
+    client.set_tag(cma[0].info.run_id, TAG, "e755b40a3b444e66")
+    vip_run = next(r for r in trials if r.info.run_name.startswith("VIP-diag"))
+    client.set_tag(vip_run.info.run_id, TAG, "e755b40a3b444e66")  # VIP: not affected
+    md = render(copy, tmp_path / "b", smoke=True).read_text()
+    section = md.split("## 4-link, one push at a time")[1].split("\n## ")[0]
+    marked = [r for r in section.splitlines() if " clipped mean) |" in r]
+    assert len(marked) == 1 and marked[0].startswith("| CMA-ES plant.force_seed=0")
+    assert "| 2/2 (1 clipped mean) |" in marked[0]
