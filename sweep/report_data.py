@@ -20,8 +20,7 @@ import numpy as np
 from mlflow.tracking import MlflowClient
 
 from sweep import tracking
-from sweep.code_version import TAG as CODE_TAG
-from sweep.stale import REUSED
+from sweep.stale import REUSED, recorded_code
 
 NOT_SERIES = {"seconds", "cpu_seconds"}  # a trial's one-off metrics (step 0), not curves
 
@@ -31,15 +30,6 @@ NOT_SERIES = {"seconds", "cpu_seconds"}  # a trial's one-off metrics (step 0), n
 # evaluations are of another point than the one searched around. None: recorded before
 # code versions were (2026-12-15).
 CLIPPED_MEAN = {None, "e755b40a3b444e66", "0e7c01d7af226d8a"}
-
-
-def recorded_code(run) -> str | None:
-    """The code version a trial was computed under (a reused trial's original one)."""
-    was = run.data.tags.get(REUSED)
-    if was and ", code " in was:
-        code = was.split(", code ", 1)[1]
-        return None if code == "None" else code
-    return run.data.tags.get(CODE_TAG)
 
 
 @dataclass

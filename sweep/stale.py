@@ -127,6 +127,16 @@ def check(client, exp_id: str, config, mode: str = "refuse", echo=print) -> int:
     return handled
 
 
+def recorded_code(run) -> str | None:
+    """The code version a trial was computed under: a reused trial's original one (read
+    back from the ``REUSED`` tag :func:`_reuse` writes), else its own."""
+    was = run.data.tags.get(REUSED)
+    if was and ", code " in was:
+        code = was.split(", code ", 1)[1]
+        return None if code == "None" else code
+    return run.data.tags.get(CODE_TAG)
+
+
 def _reuse(client, config, point, runs, parents, version) -> None:
     key = config.point_key(point)
     old_keys = {r.data.tags.get(tracking.POINT_KEY) for r in runs}
