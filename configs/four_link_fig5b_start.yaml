@@ -3,6 +3,12 @@
 # the upright hold that balances the 16 directions at 5 N s, tests/test_four_link.py)
 # instead of their defaults (VIP: uniform on the box; C-REPS, C-CMA-ES: all 0.5). All else
 # as four_link_fig5b.yaml, so the start is the only difference; the report shows both.
+# The lines with a small spread are a second change, on top of the start (ours): the sigma
+# diagnostic (four_link_sigma.yaml) found VIP-diag keeps and improves the stiff plan at
+# init_action_var 0.002 (10 and 25 N s balanced) and loses it at 0.05. So VIP-I runs at both
+# spreads, and the peers beside it at the same spread (C-REPS initial_var 0.002, C-CMA-ES
+# sigma0 = sqrt(0.002) = 0.0447) as well as at their defaults: each spread is compared
+# with the same spread.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -21,3 +27,6 @@ variants:
   VIP-I: {projection: I}
   C-REPS: {learner: creps}
   C-CMA-ES: {learner: ccmaes}
+  VIP-I sigma2 0.002: {projection: I, hyper: {init_action_var: 0.002}}
+  C-REPS var 0.002: {learner: creps, hyper: {initial_var: 0.002}}
+  C-CMA-ES sigma0 0.0447: {learner: ccmaes, hyper: {sigma0: 0.0447}}

@@ -45,6 +45,7 @@ def render(
         cannon.figure_3(ctx),
         cannon.target_weights(ctx),
         robots.figure_4(ctx, "4a"),
+        single.diagnostic(ctx, "sigma4a"),
         robots.figure_4(ctx, "4b"),
         fig5a.figure_5a(ctx),
         robots.figure_5b(ctx),

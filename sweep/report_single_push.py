@@ -1,4 +1,4 @@
-"""The report's 4-link single-push diagnostics (``configs/four_link_single.yaml``, ours).
+"""The report's diagnostics (ours): the 4-link single push, ladders and spread; 4a's spread.
 
 Figure 5b asks VIP to learn 16 push directions at once. This section shows, per single
 fixed push learned from scratch, what VIP-diag and CMA-ES reach, so that a Figure 5b that
@@ -80,23 +80,37 @@ INTRO = {
         "0.3). Does a smaller exploration keep and improve a good plan? The paper fixes "
         "VIP-diag's factors at a value it does not give.",
     ),
+    "sigma4a": (
+        "Figure 4a, VIP-diag's exploration spread",
+        "A diagnostic beside Figure 4a: its VIP-diag with the fixed sigma^2 "
+        "(`init_action_var`) at 0.005, 0.01 and 0.02 instead of Figure 4a's 0.05, all else "
+        "equal. The paper fixes these factors at a value it does not give; if a smaller one "
+        "brings VIP-diag to CMA-ES's cost, Figure 4a's ordering against CMA-ES comes from "
+        "our choice of sigma^2, not from the algorithms.",
+    ),
 }
+
+FOUR_LINK = ("single", "ladder", "start", "sigma")
+
+
+def diagnostic(ctx: Context, key: str) -> str:
+    """One diagnostic's section (a row per sweep point); empty until it is run."""
+    title, intro = INTRO[key]
+    exp = ctx.exp(key)
+    rows = [] if exp is None else _rows(exp)
+    if not rows:
+        return ""  # a diagnostic: says nothing until it is run
+    return (
+        f"## {title} (ours, `{ctx.config(key)}`)\n\n{intro} Balanced: the evaluated "
+        "policy's mean (1 = still up after 5 s); cost: a fall costs at least 2000 "
+        "(T-5)^2.\n\n" + table(HEADER, rows)
+    )
 
 
 def single_push(ctx: Context) -> str:
-    """The single-push section and the push-magnitude ladder; empty for what is not run."""
-    sections = []
-    for key, (title, intro) in INTRO.items():
-        exp = ctx.exp(key)
-        rows = [] if exp is None else _rows(exp)
-        if not rows:
-            continue  # a diagnostic: says nothing until it is run
-        sections.append(
-            f"## {title} (ours, `{ctx.config(key)}`)\n\n{intro} Balanced: the evaluated "
-            "policy's mean (1 = still up after 5 s); cost: a fall costs at least 2000 "
-            "(T-5)^2.\n\n" + table(HEADER, rows)
-        )
-    return "\n\n".join(sections)
+    """The 4-link diagnostics (single push, ladders, spread); empty for what is not run."""
+    sections = (diagnostic(ctx, key) for key in FOUR_LINK)
+    return "\n\n".join(s for s in sections if s)
 
 
 START_NOTE = (
