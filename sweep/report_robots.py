@@ -84,6 +84,7 @@ def figure_4(ctx: Context, which: str) -> str:
         if best:
             vip = evaluated.get("VIP-full", np.nan)
             check += f"; below CMA-ES's best so far: {yes(vip < best_so_far)}"
+        check += _spread_note(ctx, evaluated)
     else:
         vip = evaluated.get("VIP-diag", np.nan)
         cm = [v for k, v in evaluated.items() if k.startswith("CMA-ES")]
@@ -102,6 +103,33 @@ def figure_4(ctx: Context, which: str) -> str:
         + (" (in 4b at the noisy forces it saw)" if which == "4b" else "")
         + ".\n\n"
         + lines_table(list(lines.values()), {}, "cost")
+    )
+
+
+def _spread_note(ctx: Context, evaluated: dict) -> str:
+    """4a's ordering against CMA-ES beside VIP-diag's best fixed sigma^2 (two_link_sigma).
+
+    The paper does not give VIP-diag's sigma^2; Figure 4a uses 0.05. If the diagnostic ran,
+    the check names its lowest final cost, so a reader sees whether the ordering moves with
+    a value the paper leaves open.
+    """
+    exp = ctx.exp("sigma4a")
+    if exp is None:
+        return ""
+    finals = {}
+    for p in exp.points:
+        c = line(p.label, [p], "cost")
+        if c is not None:
+            finals[p.label] = (c.final[0], c.trials_text)
+    cma = evaluated.get("CMA-ES")
+    if not finals or cma is None:
+        return ""
+    label, (cost, trials) = min(finals.items(), key=lambda kv: kv[1][0])
+    spread = label.split("init_action_var=")[-1]
+    below = yes(cost < cma)
+    return (
+        f"; VIP-diag at sigma^2 {spread} (spread diagnostic, {trials}): {num(cost)}, "
+        f"below CMA-ES's mean: {below}"
     )
 
 

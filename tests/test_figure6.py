@@ -59,23 +59,6 @@ FIG5B_START = {
     "trials": 1,
     "plant": {"name": "four_link", "options": {**FIG5B["plant"]["options"], **STIFF}},
 }
-# Figure 4a's VIP-diag over its fixed sigma^2 (2-link, seconds)
-SIGMA_4A = {
-    "name": "two-link-sigma-smoke",
-    "seed": 0,
-    "trials": 1,
-    "plant": {"name": "two_link", "options": {"force": 25.0}},
-    "budget": {"episodes": 20, "batch_size": 10},
-    "evaluation": {"every": 10, "n_eval": 1},
-    "metric": "success",
-    "variants": {
-        "VIP-diag": {
-            "learner": "vip-i",
-            "hyper": {"L": 2, "n_act": 5, "P_z": 300, "learn_sigma": False},
-            "sweep": {"init_action_var": [0.005, 0.02]},
-        }
-    },
-}
 
 
 @pytest.fixture(scope="module")
@@ -84,7 +67,7 @@ def store(ray_cluster, tmp_path_factory):
     return write_store(
         ray_cluster,
         tmp_path_factory.mktemp("store5b"),
-        (FIG5B, SINGLE, LADDER, FIG5B_START, SIGMA_4A),
+        (FIG5B, SINGLE, LADDER, FIG5B_START),
     )
 
 
@@ -171,17 +154,6 @@ def test_the_push_ladder_has_a_row_per_magnitude_and_learner(store, tmp_path):
     rows = [r for r in section.splitlines() if r.startswith(("| VIP-diag", "| CMA-ES"))]
     assert len(rows) == 4 and all("| 1/1 |" in r for r in rows)
     assert {r.split(" | ")[0].split("force_norm=")[1] for r in rows} == {"2.5", "5.0"}
-
-
-def test_figure_4a_spread_diagnostic_follows_figure_4a_with_a_row_per_sigma(store, tmp_path):
-    md = render(store, tmp_path / "docs", smoke=True).read_text()
-    title = "## Figure 4a, VIP-diag's exploration spread"
-    section = md.split(title)[1].split("\n## ")[0]
-    assert "configs/two_link_sigma_smoke.yaml" in section
-    rows = [r for r in section.splitlines() if r.startswith("| VIP-diag")]
-    assert [r.split(" | ")[0].split("init_action_var=")[1] for r in rows] == ["0.005", "0.02"]
-    assert all("| 1/1 |" in r for r in rows)
-    assert md.index(title) < md.index("## Figure 5b")  # beside Figure 4a, not the 4-link ones
 
 
 def test_figure_5b_shows_each_lines_final_cost(store, tmp_path):

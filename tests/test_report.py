@@ -48,6 +48,19 @@ FIG4A = {
         "CMA-ES": {"learner": "cmaes", "hyper": {"popsize": 6, "report": "mean"}},
     },
 }
+# Figure 4a's VIP-diag over its fixed sigma^2 (two_link_sigma.yaml in small)
+SIGMA_4A = {
+    **FIG4A,
+    "name": "two-link-sigma-smoke",
+    "trials": 1,
+    "variants": {
+        "VIP-diag": {
+            "learner": "vip-i",
+            "hyper": {"L": 2, "learn_sigma": False},
+            "sweep": {"init_action_var": [0.005, 0.02]},
+        }
+    },
+}
 
 LINE_SEARCH = {
     "name": "cannon-line-search-smoke",
@@ -65,7 +78,9 @@ LINE_SEARCH = {
 @pytest.fixture(scope="module")
 def store(ray_cluster, tmp_path_factory):
     """A store with the tiny sweeps, written by the real runner on the session's Ray."""
-    return write_store(ray_cluster, tmp_path_factory.mktemp("store"), (FIG3, FIG4A, LINE_SEARCH))
+    return write_store(
+        ray_cluster, tmp_path_factory.mktemp("store"), (FIG3, FIG4A, SIGMA_4A, LINE_SEARCH)
+    )
 
 
 def test_report_renders_the_store_and_its_numbers_are_the_stores(store, tmp_path):
@@ -85,6 +100,27 @@ def test_report_renders_the_store_and_its_numbers_are_the_stores(store, tmp_path
     by_figure = {r["figure"]: r for r in summary}
     assert by_figure["3"]["trials"] == "2/2" and by_figure["3"]["budget"] == "20 ep x 10"
     assert "not run yet" in by_figure["5b"]["ours"] and "not run yet" in by_figure["1"]["ours"]
+
+
+def test_figure_4a_spread_diagnostic_follows_figure_4a_and_enters_its_check(store, tmp_path):
+    from sweep.report_lines import num
+
+    md = render(store, tmp_path / "docs", smoke=True).read_text()
+    title = "## Figure 4a, VIP-diag's exploration spread"
+    section = md.split(title)[1].split("\n## ")[0]
+    assert "configs/two_link_sigma_smoke.yaml" in section
+    rows = [r for r in section.splitlines() if r.startswith("| VIP-diag")]
+    assert [r.split(" | ")[0].split("init_action_var=")[1] for r in rows] == ["0.005", "0.02"]
+    assert all("| 1/1 |" in r for r in rows)
+    assert md.index("## Figure 4a (") < md.index(title)
+    # the summary's 4a check names the spread with the lowest final cost and compares it
+    points = StoreReader(store).experiment("two-link-sigma-smoke").points
+    finals = {p.label: float(np.median(p.series("cost")[:, -1])) for p in points}
+    best = min(finals, key=finals.get)
+    summary = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
+    check = next(r for r in summary if r["figure"] == "4a")["check"]
+    spread = best.split("init_action_var=")[1]
+    assert f"VIP-diag at sigma^2 {spread} (spread diagnostic, 1/1): {num(finals[best])}" in check
 
 
 def test_best_train_cost_is_the_running_minimum_of_the_trials_costs(store):
