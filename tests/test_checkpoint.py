@@ -11,6 +11,7 @@ import sqlite3
 import numpy as np
 import pytest
 import yaml
+from click.testing import CliRunner
 from mlflow.tracking import MlflowClient
 
 import plants
@@ -18,6 +19,7 @@ import vip
 from sweep import config as cfg
 from sweep import tracking
 from sweep.checkpoint import TrialCheckpoints, discard
+from sweep.cli import cli
 from sweep.trial import run_trial, trial_seeds
 from tests.test_sweep_faults import count_finished, start, trial_runs, wait_until
 
@@ -193,6 +195,12 @@ def test_killed_driver_resumes_the_trial_from_its_checkpoint(ray_cluster, tmp_pa
         proc.communicate(timeout=60)
     killed_at = checkpointed_episode(tmp_path)
     assert count_finished(tmp_path) == 0 and 30 <= killed_at < 90
+    status = CliRunner().invoke(cli, ["status", "--store", str(tmp_path)])
+    assert status.exit_code == 0, status.output
+    lines = [x for x in status.output.splitlines() if x.startswith("  unfinished ")]
+    assert len(lines) == 1 and lines[0].endswith(
+        f"#0: checkpoint at {killed_at} of 90 episodes (resumes there)"
+    ), status.output  # what the next run resumes, before it is run
 
     proc = start(path, tmp_path, ray_cluster.address)
     out, err = proc.communicate(timeout=300)
