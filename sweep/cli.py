@@ -176,26 +176,8 @@ def status(tracking_uri, store):
             f"{counts.get('FAILED', 0)} failed, {counts.get('RUNNING', 0)} unfinished"
             f"  [{exp.tags.get('vip.config', '')}]"
         )
-        for line in unfinished_lines(parents, children):
-            click.echo(line)
-
-
-def unfinished_lines(parents, children) -> list[str]:
-    """Per unfinished trial: how far its checkpoint got (what the next ``run`` resumes)."""
-    budget = {p.info.run_id: p.data.params.get("episodes", "?") for p in parents}
-    lines = []
-    for c in sorted(children, key=lambda r: r.info.run_name or ""):
-        if c.info.status != "RUNNING":
-            continue
-        episode = c.data.tags.get(checkpoint.EPISODE_TAG)
-        of = budget.get(c.data.tags.get(tracking.PARENT), "?")
-        where = (
-            f"checkpoint at {episode} of {of} episodes (resumes there)"
-            if episode and c.data.tags.get(checkpoint.TAG)
-            else f"no checkpoint (starts over; {of} episodes)"
-        )
-        lines.append(f"  unfinished {c.info.run_name}: {where}")
-    return lines
+        for line in checkpoint.progress_lines(parents, children):
+            click.echo("  " + line)
 
 
 @cli.command()

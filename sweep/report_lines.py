@@ -209,3 +209,14 @@ def effective_target_weights(point) -> str:
     if tw in (None, "None", ""):
         return "model" if point.learner == "vip-i" else "v"
     return tw
+
+
+def unfinished_text(exp, config: str) -> str:
+    """The experiment's unfinished trials and their checkpoints; empty if there are none."""
+    if exp is None or not exp.unfinished:
+        return ""
+    items = "\n".join(f"- {x.removeprefix('unfinished ')}" for x in exp.unfinished)
+    return (
+        f"\n\nNot in the numbers above, unfinished (`vip-sweep run {config}` resumes them, "
+        f"with the same options as their run):\n\n{items}"
+    )

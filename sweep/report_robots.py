@@ -18,6 +18,7 @@ from sweep.report_lines import (
     num,
     row,
     table,
+    unfinished_text,
     yes,
 )
 
@@ -188,6 +189,7 @@ def figure_5b(ctx: Context) -> str:
         "trials. So the curve estimates, not counts, the fraction of the 16 forces balanced.\n\n"
         + lines_table([s, *peers.values()], {}, "balanced")
         + ("" if c is None else "\n\n" + lines_table([c, *peer_costs], {}, "cost"))
+        + unfinished_text(exp, ctx.config("5b"))
     )
     if not counts:
         return text + (

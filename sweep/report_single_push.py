@@ -15,7 +15,7 @@ being the only difference; the 5b section draws each learner from both starts.
 from __future__ import annotations
 
 from sweep import report_plots as plots
-from sweep.report_lines import Context, line, row, table
+from sweep.report_lines import Context, line, row, table, unfinished_text
 from sweep.report_robots import counts_table, cpu_text, exact_counts
 
 
@@ -162,6 +162,7 @@ def figure_5b_start(ctx: Context) -> str:
         f"## Figure 5b from the stiff upright start (ours, `{ctx.config('5b-start')}`)\n\n"
         f"![]({rel})\n\n{START_NOTE}\n\n" + table(header, rows)
     )
+    text += unfinished_text(exp, ctx.config("5b-start"))
     counts = exact_counts(ctx, "5b-start")
     if not counts:
         smoke = " --smoke" if ctx.smoke else ""

@@ -156,6 +156,29 @@ def test_the_push_ladder_has_a_row_per_magnitude_and_learner(store, tmp_path):
     assert {r.split(" | ")[0].split("force_norm=")[1] for r in rows} == {"2.5", "5.0"}
 
 
+def test_figure_5b_lists_an_unfinished_trial_with_its_checkpoint(store, tmp_path):
+    """A long trial stopped part-way is named with how far it got, not counted."""
+    from mlflow.tracking import MlflowClient
+
+    from sweep import checkpoint
+
+    copy = tmp_path / "store"
+    shutil.copytree(store, copy)
+    client = MlflowClient(tracking.default_tracking_uri(copy))
+    exp = client.get_experiment_by_name(FIG5B["name"])
+    trials = tracking.search(client, [exp.experiment_id], f"tags.`{tracking.ROLE}` = 'trial'")
+    run = next(r for r in trials if r.data.tags["vip.trial"] == "1")
+    client.update_run(run.info.run_id, status="RUNNING")  # as a stopped driver leaves it
+    client.set_tag(run.info.run_id, checkpoint.TAG, "checkpoint-00000010.pkl.gz")
+    client.set_tag(run.info.run_id, checkpoint.EPISODE_TAG, "10")
+    md = render(copy, tmp_path / "docs", smoke=True).read_text()
+    section = md.split("## Figure 5b (")[1].split("\n## ")[0]
+    assert f"- {run.info.run_name}: checkpoint at 10 of 20 episodes (resumes there)" in section
+    assert "| 1/2 |" in section  # the line counts its finished trial only
+    status = CliRunner().invoke(cli, ["status", "--store", str(copy)])
+    assert f"  unfinished {run.info.run_name}: checkpoint at 10 of 20 episodes" in status.output
+
+
 def test_figure_5b_shows_each_lines_final_cost(store, tmp_path):
     """Where nothing balances, the cost is what tells the lines apart: a table of it."""
     from mlflow.tracking import MlflowClient
