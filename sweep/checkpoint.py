@@ -90,27 +90,3 @@ def _delete(client, run_id: str, name: str) -> None:
     from mlflow.store.artifact.artifact_repository_registry import get_artifact_repository
 
     get_artifact_repository(client.get_run(run_id).info.artifact_uri).delete_artifacts(name)
-
-
-def progress_lines(parents, children) -> list[str]:
-    """Per unfinished trial: how far its checkpoint got (what the next ``run`` resumes).
-
-    ``parents`` and ``children``: an experiment's point and trial runs (``vip-sweep status``
-    and the report's long figures print these lines).
-    """
-    from sweep.tracking import PARENT  # here: a trial's task imports this module, not MLflow
-
-    budget = {p.info.run_id: p.data.params.get("episodes", "?") for p in parents}
-    lines = []
-    for c in sorted(children, key=lambda r: r.info.run_name or ""):
-        if c.info.status != "RUNNING":
-            continue
-        episode = c.data.tags.get(EPISODE_TAG)
-        of = budget.get(c.data.tags.get(PARENT), "?")
-        where = (
-            f"checkpoint at {episode} of {of} episodes (resumes there)"
-            if episode and c.data.tags.get(TAG)
-            else f"no checkpoint (starts over; {of} episodes)"
-        )
-        lines.append(f"unfinished {c.info.run_name}: {where}")
-    return lines

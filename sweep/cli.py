@@ -10,7 +10,7 @@ import sys
 import click
 from mlflow.tracking import MlflowClient
 
-from sweep import checkpoint, tracking
+from sweep import tracking
 from sweep.aggregates import summary_rows
 from sweep.cli_store import (
     existing_store,
@@ -176,7 +176,7 @@ def status(tracking_uri, store):
             f"{counts.get('FAILED', 0)} failed, {counts.get('RUNNING', 0)} unfinished"
             f"  [{exp.tags.get('vip.config', '')}]"
         )
-        for line in checkpoint.progress_lines(parents, children):
+        for line in tracking.progress_lines(parents, children):
             click.echo("  " + line)
 
 

@@ -19,7 +19,7 @@ from urllib.parse import unquote, urlparse
 import numpy as np
 from mlflow.tracking import MlflowClient
 
-from sweep import checkpoint, tracking
+from sweep import tracking
 from sweep.stale import REUSED, recorded_code
 
 NOT_SERIES = {"seconds", "cpu_seconds"}  # a trial's one-off metrics (step 0), not curves
@@ -87,7 +87,7 @@ class Experiment:
     name: str
     config: str
     points: list[Point] = field(default_factory=list)
-    unfinished: list[str] = field(default_factory=list)  # checkpoint.progress_lines
+    unfinished: list[str] = field(default_factory=list)  # tracking.progress_lines
 
     def by_variant(self) -> dict[str, list[Point]]:
         out: dict[str, list[Point]] = {}
@@ -145,7 +145,7 @@ class StoreReader:
         out = Experiment(
             name=name,
             config=exp.tags.get("vip.config", ""),
-            unfinished=checkpoint.progress_lines(parents, children),
+            unfinished=tracking.progress_lines(parents, children),
         )
         for parent in sorted(parents, key=lambda r: r.info.start_time):
             out.points.append(

@@ -31,6 +31,8 @@ from mlflow.entities import Metric, Param, RunTag, ViewType
 from mlflow.tracking import MlflowClient
 from mlflow.utils.validation import MAX_METRICS_PER_BATCH, MAX_PARAMS_TAGS_PER_BATCH
 
+from sweep.checkpoint import EPISODE_TAG as CHECKPOINT_EPISODE
+from sweep.checkpoint import TAG as CHECKPOINT
 from sweep.code_version import TAG as CODE_TAG
 from sweep.code_version import code_version
 
@@ -263,3 +265,25 @@ def load_result(client, run) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         path = client.download_artifacts(run.info.run_id, "curve.json", tmp)
         return json.loads(Path(path).read_text())
+
+
+def progress_lines(parents, children) -> list[str]:
+    """Per unfinished trial: how far its checkpoint got (what the next ``run`` resumes).
+
+    ``parents`` and ``children``: an experiment's point and trial runs (``vip-sweep status``
+    and the report's long figures print these lines).
+    """
+    budget = {p.info.run_id: p.data.params.get("episodes", "?") for p in parents}
+    lines = []
+    for c in sorted(children, key=lambda r: r.info.run_name or ""):
+        if c.info.status != "RUNNING":
+            continue
+        episode = c.data.tags.get(CHECKPOINT_EPISODE)
+        of = budget.get(c.data.tags.get(PARENT), "?")
+        where = (
+            f"checkpoint at {episode} of {of} episodes (resumes there)"
+            if episode and c.data.tags.get(CHECKPOINT)
+            else f"no checkpoint (starts over; {of} episodes)"
+        )
+        lines.append(f"unfinished {c.info.run_name}: {where}")
+    return lines
