@@ -44,6 +44,8 @@ def ensure_parent(client, exp_id: str, config, point, owner: str) -> str:
         return search(client, [exp_id], _point_filter(key, "point"))
 
     for run in current():
+        if run.data.tags.get(leases.LEASE) == "claiming":
+            continue  # a rival between create_run and its params: claim() settles it
         if run.data.metrics or run.data.params.get("trials") != str(config.trials):
             client.delete_run(run.info.run_id)
 
