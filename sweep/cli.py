@@ -177,7 +177,7 @@ def status(tracking_uri, store):
             f"  [{exp.tags.get('vip.config', '')}]"
         )
         for line in tracking.progress_lines(parents, children):
-            click.echo("  " + line)
+            click.echo("  unfinished " + line)
 
 
 @cli.command()

@@ -215,7 +215,7 @@ def unfinished_text(exp, config: str) -> str:
     """The experiment's unfinished trials and their checkpoints; empty if there are none."""
     if exp is None or not exp.unfinished:
         return ""
-    items = "\n".join(f"- {x.removeprefix('unfinished ')}" for x in exp.unfinished)
+    items = "\n".join(f"- {x}" for x in exp.unfinished)
     return (
         f"\n\nNot in the numbers above, unfinished (`vip-sweep run {config}` resumes them, "
         f"with the same options as their run):\n\n{items}"

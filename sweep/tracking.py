@@ -285,5 +285,5 @@ def progress_lines(parents, children) -> list[str]:
             if episode and c.data.tags.get(CHECKPOINT)
             else f"no checkpoint (starts over; {of} episodes)"
         )
-        lines.append(f"unfinished {c.info.run_name}: {where}")
+        lines.append(f"{c.info.run_name}: {where}")
     return lines
