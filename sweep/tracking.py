@@ -159,8 +159,24 @@ def experiment_id(client: MlflowClient, name: str, artifact_root=None, tags=None
         client.restore_experiment(exp.experiment_id)
     for key, value in (tags or {}).items():
         if exp.tags.get(key) != value:
-            client.set_experiment_tag(exp.experiment_id, key, value)
+            set_experiment_tag(client, exp.experiment_id, key, value)
     return exp.experiment_id
+
+
+def set_experiment_tag(client: MlflowClient, exp_id: str, key: str, value: str) -> None:
+    """Set an experiment tag that a rival driver may be setting at the same moment.
+
+    MLflow's SQL store writes a tag as select-then-insert, so two drivers that both find
+    it missing both insert and the second fails on the table's unique key. The rival's
+    row is there by then, so one more try updates it; any other failure is raised."""
+    from mlflow.exceptions import MlflowException
+
+    try:
+        client.set_experiment_tag(exp_id, key, value)
+    except MlflowException:
+        if key not in client.get_experiment(exp_id).tags:
+            raise
+        client.set_experiment_tag(exp_id, key, value)
 
 
 def search(client: MlflowClient, exp_ids, filter_string: str, view=ViewType.ACTIVE_ONLY):

@@ -90,9 +90,9 @@ def save_comparison_view(client, exp_id: str) -> None:
     exp = client.get_experiment(exp_id)
     for key, tag_value in KIND_TAGS.items():
         if exp.tags.get(key) != tag_value:
-            client.set_experiment_tag(exp_id, key, tag_value)
+            tracking.set_experiment_tag(client, exp_id, key, tag_value)
     if exp.tags.get(VIEW_TAG) != value:
-        client.set_experiment_tag(exp_id, VIEW_TAG, value)
+        tracking.set_experiment_tag(client, exp_id, VIEW_TAG, value)
 
 
 def comparison_urls(base: str, exp_id: str) -> dict[str, str]:
