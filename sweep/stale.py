@@ -12,7 +12,8 @@ its trials, :func:`check` looks in the experiment for finished trials of each po
 
 ``mode="refuse"`` (the default) raises :class:`StaleError` naming, per point, what differs;
 ``"reuse"`` re-keys those trials (and their parent) to the current key and code version,
-tagging them ``vip.stale_reused`` with what they were recorded under, so they count as
+tagging them ``vip.stale_reused`` with what they were recorded under (every earlier key and
+code version, oldest first, for a trial reused more than once), so they count as
 finished; ``"rerun"`` deletes them (MLflow's soft delete), so they run again.
 """
 
@@ -24,6 +25,7 @@ from sweep.code_version import code_version
 
 MODES = ("refuse", "reuse", "rerun")
 REUSED = "vip.stale_reused"
+THEN = "; then "  # joins the entries of a trial reused more than once, oldest first
 # what makes another point, not a stale copy of this one
 STRUCTURE = ("learner", "plant", "episodes", "batch_size", "eval_every", "n_eval", "seed")
 
@@ -128,11 +130,11 @@ def check(client, exp_id: str, config, mode: str = "refuse", echo=print) -> int:
 
 
 def recorded_code(run) -> str | None:
-    """The code version a trial was computed under: a reused trial's original one (read
-    back from the ``REUSED`` tag :func:`_reuse` writes), else its own."""
+    """The code version a trial was computed under: a reused trial's original one (the
+    first entry of the ``REUSED`` tag :func:`_reuse` writes), else its own."""
     was = run.data.tags.get(REUSED)
     if was and ", code " in was:
-        code = was.split(", code ", 1)[1]
+        code = was.split(THEN, 1)[0].split(", code ", 1)[1]
         return None if code == "None" else code
     return run.data.tags.get(CODE_TAG)
 
@@ -142,6 +144,8 @@ def _reuse(client, config, point, runs, parents, version) -> None:
     old_keys = {r.data.tags.get(tracking.POINT_KEY) for r in runs}
     for run in runs:
         was = f"key {run.data.tags.get(tracking.POINT_KEY)}, code {run.data.tags.get(CODE_TAG)}"
+        if REUSED in run.data.tags:  # reused before: keep where it was computed, first
+            was = run.data.tags[REUSED] + THEN + was
         index = int(run.data.tags.get("vip.trial", -1))
         for name, value in {
             tracking.POINT_KEY: key,

@@ -104,6 +104,14 @@ def test_other_code_is_refused_then_reused(tmp_path, ray_client):
         assert run.data.tags[CODE_TAG] == code_version()
         assert "0123456789abcdef" in run.data.tags[stale.REUSED]
     assert sweep(config, tmp_path)[0].ran == 0  # and it stays reused
+    # reused a second time, a trial still names the code it was computed under first
+    for run in finished(client, report.experiment_id):
+        client.set_tag(run.info.run_id, CODE_TAG, "fedcba9876543210")
+    sweep(config, tmp_path, stale="reuse")
+    for run in finished(client, report.experiment_id):
+        was = run.data.tags[stale.REUSED]
+        assert was.index("0123456789abcdef") < was.index("fedcba9876543210"), was
+        assert stale.recorded_code(run) == "0123456789abcdef"
     # the report counts them beside the line's trials
     (point,) = StoreReader(tmp_path).experiment("stale").points
     assert point.reused == 2
