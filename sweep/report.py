@@ -46,6 +46,7 @@ def render(
         cannon.target_weights(ctx),
         robots.figure_4(ctx, "4a"),
         single.diagnostic(ctx, "sigma4a"),
+        single.settings_4a(ctx),
         robots.figure_4(ctx, "4b"),
         fig5a.figure_5a(ctx),
         robots.figure_5b(ctx),

@@ -31,6 +31,7 @@ EXPERIMENTS = {
     "5b-start": ("fig5b-four-link-start", "four_link_fig5b_start"),
     "sigma": ("four-link-sigma", "four_link_sigma"),
     "sigma4a": ("two-link-sigma", "two_link_sigma"),
+    "settings4a": ("two-link-settings", "two_link_settings"),
 }
 PAPER_FIG3 = {"VIP-I": "0.08 m", "VIP-M": "0.26 m", "CRKR": "> VIP-M", "FD-PG": "~1e5 ep"}
 PAPER_5A = (-51.2, -62.1)  # final rewards of the I- and the M-projection

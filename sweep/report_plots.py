@@ -53,8 +53,11 @@ def curves_figure(panels: list[dict], title: str):
     return fig
 
 
-def heatmaps(panels: dict, row_values, col_values, row_name, col_name, title, unit=""):
-    """``panels``: ``{(panel_row, panel_col): 2-d array (rows x cols)}``, NaN = not run."""
+def heatmaps(
+    panels: dict, row_values, col_values, row_name, col_name, title, unit="", panel_name="N"
+):
+    """``panels``: ``{(panel_row, panel_col): 2-d array (rows x cols)}``, NaN = not run;
+    a panel is titled "panel_row, panel_name = panel_col"."""
     prow = sorted({k[0] for k in panels})
     pcol = sorted({k[1] for k in panels}, key=float)
     values = np.concatenate([np.ravel(v) for v in panels.values()])
@@ -85,7 +88,7 @@ def heatmaps(panels: dict, row_values, col_values, row_name, col_name, title, un
             ax.set_yticks(range(len(row_values)), [f"{x:g}" for x in row_values])
             ax.set_xlabel(col_name, fontsize=8)
             ax.set_ylabel(row_name, fontsize=8)
-            ax.set_title(f"{r}, N = {c}", fontsize=9)
+            ax.set_title(f"{r}, {panel_name} = {c}", fontsize=9)
     if image is not None:
         fig.colorbar(image, ax=axes.ravel().tolist(), shrink=0.8, label=unit)
     fig.suptitle(title, fontsize=10)

@@ -108,30 +108,35 @@ def figure_4(ctx: Context, which: str) -> str:
 
 
 def _spread_note(ctx: Context, evaluated: dict) -> str:
-    """4a's ordering against CMA-ES beside VIP-diag's best fixed sigma^2 (two_link_sigma).
+    """4a's ordering against CMA-ES beside the best point of each 4a diagnostic:
+    VIP-diag's fixed sigma^2 (two_link_sigma) and VIP-full's n_act x N (two_link_settings).
 
-    The paper does not give VIP-diag's sigma^2; Figure 4a uses 0.05. If the diagnostic ran,
-    the check names its lowest final cost, so a reader sees whether the ordering moves with
-    a value the paper leaves open.
+    The paper gives neither VIP-diag's sigma^2 nor these settings for this task; Figure 4a
+    uses sigma^2 0.05, n_act 5, N 1000. For each diagnostic that ran, the check names its
+    lowest final cost, so a reader sees whether the ordering moves with a value the paper
+    leaves open.
     """
-    exp = ctx.exp("sigma4a")
-    if exp is None:
-        return ""
-    finals = {}
-    for p in exp.points:
-        c = line(p.label, [p], "cost")
-        if c is not None:
-            finals[p.label] = (c.final[0], c.trials_text)
     cma = evaluated.get("CMA-ES")
-    if not finals or cma is None:
+    if cma is None:
         return ""
-    label, (cost, trials) = min(finals.items(), key=lambda kv: kv[1][0])
-    spread = label.split("init_action_var=")[-1]
-    below = yes(cost < cma)
-    return (
-        f"; VIP-diag at sigma^2 {spread} (spread diagnostic, {trials}): {num(cost)}, "
-        f"below CMA-ES's mean: {below}"
-    )
+    note = ""
+    for key, what in (("sigma4a", "spread"), ("settings4a", "settings")):
+        exp = ctx.exp(key)
+        finals = {}
+        for p in [] if exp is None else exp.points:
+            c = line(p.label, [p], "cost")
+            if c is not None:
+                finals[p.label] = (c.final[0], c.trials_text)
+        if not finals:
+            continue
+        label, (cost, trials) = min(finals.items(), key=lambda kv: kv[1][0])
+        if key == "sigma4a":
+            label = f"VIP-diag at sigma^2 {label.split('init_action_var=')[-1]}"
+        note += (
+            f"; {label} ({what} diagnostic, {trials}): {num(cost)}, "
+            f"below CMA-ES's mean: {yes(cost < cma)}"
+        )
+    return note
 
 
 def figure_5b(ctx: Context) -> str:

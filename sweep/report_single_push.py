@@ -14,8 +14,10 @@ being the only difference; the 5b section draws each learner from both starts.
 
 from __future__ import annotations
 
+import numpy as np
+
 from sweep import report_plots as plots
-from sweep.report_lines import Context, line, row, table, unfinished_text
+from sweep.report_lines import Context, line, num, row, table, unfinished_text, yes
 from sweep.report_robots import counts_table, cpu_text, exact_counts
 
 
@@ -88,6 +90,15 @@ INTRO = {
         "brings VIP-diag to CMA-ES's cost, Figure 4a's ordering against CMA-ES comes from "
         "our choice of sigma^2, not from the algorithms.",
     ),
+    "settings4a": (
+        "Figure 4a, VIP-full's n_act and history window N",
+        "A second diagnostic beside Figure 4a: its VIP-full on the grid n_act (the "
+        "effective number of samples of the weighting, Section 4.3) x N (the history "
+        "window), all else equal (n_act 5, N 1000 is Figure 4a's VIP-full, the same seeds). "
+        "On the Cannon (the sweep below) these two, not P_z, were the settings VIP is "
+        "sensitive to; if one of them brings VIP-full below CMA-ES's mean, Figure 4a's "
+        "ordering comes from a setting the paper does not give for this task.",
+    ),
 }
 
 FOUR_LINK = ("single", "ladder", "start", "sigma")
@@ -105,6 +116,45 @@ def diagnostic(ctx: Context, key: str) -> str:
         "policy's mean (1 = still up after 5 s); cost: a fall costs at least 2000 "
         "(T-5)^2.\n\n" + table(HEADER, rows)
     )
+
+
+def settings_4a(ctx: Context) -> str:
+    """The n_act x N diagnostic of Figure 4a's VIP-full: its table and a heat map of the
+    final median cost, one panel per P_z; empty until it is run."""
+    text = diagnostic(ctx, "settings4a")
+    if not text:
+        return ""
+    cells = {}
+    for p in ctx.exp("settings4a").points:
+        c = line(p.label, [p], "cost")
+        if c is not None:
+            key = (float(p.param("n_act")), float(p.param("N")), f"{float(p.param('P_z')):g}")
+            cells[key] = c.final[0]
+    n_acts, windows = sorted({k[0] for k in cells}), sorted({k[1] for k in cells})
+    panels = {}
+    for (n_act, N, P_z), value in cells.items():
+        grid = panels.setdefault(("VIP-full", P_z), np.full((len(n_acts), len(windows)), np.nan))
+        grid[n_acts.index(n_act), windows.index(N)] = value
+    path, rel = ctx.png("two_link_settings_heatmap")
+    title = "Figure 4a's VIP-full: final median cost per (n_act, N)"
+    plots.save(plots.heatmaps(panels, n_acts, windows, "n_act", "N", title, "cost", "P_z"), path)
+    reference = ""
+    a = ctx.exp("4a")
+    if a is not None:
+        finals = {
+            v: x.final[0]
+            for v, pts in a.by_variant().items()
+            if (x := line(v, pts, "cost")) is not None
+        }
+        if "CMA-ES" in finals and cells:
+            best = min(cells.values())
+            reference = (
+                f"\n\nFigure 4a's final costs for reference: VIP-full "
+                f"{num(finals.get('VIP-full', np.nan))}, CMA-ES's mean {num(finals['CMA-ES'])}; "
+                f"the lowest point here {num(best)}, below CMA-ES's mean: "
+                f"{yes(best < finals['CMA-ES'])}."
+            )
+    return text + f"\n\n![]({rel})" + reference
 
 
 def single_push(ctx: Context) -> str:

@@ -61,6 +61,19 @@ SIGMA_4A = {
         }
     },
 }
+# Figure 4a's VIP-full over n_act x N (two_link_settings.yaml in small)
+SETTINGS_4A = {
+    **FIG4A,
+    "name": "two-link-settings-smoke",
+    "trials": 1,
+    "variants": {
+        "VIP-full": {
+            "learner": "vip-i",
+            "hyper": {"L": 2, "P_z": 300, "learn_sigma": True, "init_action_var": 0.05},
+            "sweep": {"n_act": [2, 5], "N": [6, 12]},
+        }
+    },
+}
 
 LINE_SEARCH = {
     "name": "cannon-line-search-smoke",
@@ -79,7 +92,9 @@ LINE_SEARCH = {
 def store(ray_cluster, tmp_path_factory):
     """A store with the tiny sweeps, written by the real runner on the session's Ray."""
     return write_store(
-        ray_cluster, tmp_path_factory.mktemp("store"), (FIG3, FIG4A, SIGMA_4A, LINE_SEARCH)
+        ray_cluster,
+        tmp_path_factory.mktemp("store"),
+        (FIG3, FIG4A, SIGMA_4A, SETTINGS_4A, LINE_SEARCH),
     )
 
 
@@ -121,6 +136,27 @@ def test_figure_4a_spread_diagnostic_follows_figure_4a_and_enters_its_check(stor
     check = next(r for r in summary if r["figure"] == "4a")["check"]
     spread = best.split("init_action_var=")[1]
     assert f"VIP-diag at sigma^2 {spread} (spread diagnostic, 1/1): {num(finals[best])}" in check
+
+
+def test_figure_4a_settings_diagnostic_has_its_heat_map_and_enters_the_check(store, tmp_path):
+    from sweep.report_lines import num
+
+    md = render(store, tmp_path / "docs", smoke=True).read_text()
+    title = "## Figure 4a, VIP-full's n_act and history window N"
+    section = md.split(title)[1].split("\n## ")[0]
+    assert "configs/two_link_settings_smoke.yaml" in section
+    rows = [r for r in section.splitlines() if r.startswith("| VIP-full")]
+    assert len(rows) == 4 and all("| 1/1 |" in r for r in rows)
+    png = tmp_path / "docs" / "reproduction" / "two_link_settings_heatmap.png"
+    assert "(reproduction/two_link_settings_heatmap.png)" in section and png.stat().st_size > 5000
+    assert md.index("## Figure 4a, VIP-diag's") < md.index(title) < md.index("## Figure 4b")
+    points = StoreReader(store).experiment("two-link-settings-smoke").points
+    finals = {p.label: float(np.median(p.series("cost")[:, -1])) for p in points}
+    best = min(finals, key=finals.get)
+    assert f"the lowest point here {num(finals[best])}" in section
+    summary = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
+    check = next(r for r in summary if r["figure"] == "4a")["check"]
+    assert f"; {best} (settings diagnostic, 1/1): {num(finals[best])}" in check
 
 
 def test_best_train_cost_is_the_running_minimum_of_the_trials_costs(store):
