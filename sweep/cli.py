@@ -170,11 +170,14 @@ def status(tracking_uri, store):
         for c in children:
             counts[c.info.status] = counts.get(c.info.status, 0) + 1
         done_points = sum(p.info.status == "FINISHED" for p in parents)
+        gone = len(tracking.abandoned(parents, children))
         click.echo(
             f"{exp.name}: {done_points}/{len(parents)} points complete, "
             f"{counts.get('FINISHED', 0)}/{expected} trials finished, "
-            f"{counts.get('FAILED', 0)} failed, {counts.get('RUNNING', 0)} unfinished"
-            f"  [{exp.tags.get('vip.config', '')}]"
+            f"{counts.get('FAILED', 0)} failed, "
+            f"{len(tracking.unfinished(parents, children))} unfinished"
+            + (f", {gone} abandoned under older code or settings" if gone else "")
+            + f"  [{exp.tags.get('vip.config', '')}]"
         )
         for line in tracking.progress_lines(parents, children):
             click.echo("  unfinished " + line)

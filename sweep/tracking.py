@@ -291,9 +291,7 @@ def progress_lines(parents, children) -> list[str]:
     """
     budget = {p.info.run_id: p.data.params.get("episodes", "?") for p in parents}
     lines = []
-    for c in sorted(children, key=lambda r: r.info.run_name or ""):
-        if c.info.status != "RUNNING":
-            continue
+    for c in sorted(unfinished(parents, children), key=lambda r: r.info.run_name or ""):
         episode = c.data.tags.get(CHECKPOINT_EPISODE)
         of = budget.get(c.data.tags.get(PARENT), "?")
         where = (
@@ -303,3 +301,26 @@ def progress_lines(parents, children) -> list[str]:
         )
         lines.append(f"{c.info.run_name}: {where}")
     return lines
+
+
+def unfinished(parents, children) -> list:
+    """The trial runs left RUNNING (a stopped driver) that a ``run`` of today's points will
+    take up: those of a current point's key."""
+    return _running(parents, children, current=True)
+
+
+def abandoned(parents, children) -> list:
+    """Trial runs left RUNNING under a point key no point has any more: stopped before
+    ``--reuse-stale``/``--rerun-stale`` re-keyed or deleted their point's finished trials
+    (:mod:`sweep.stale` handles finished trials only). No ``run`` resumes them; their
+    checkpoints are of other code or settings."""
+    return _running(parents, children, current=False)
+
+
+def _running(parents, children, current: bool) -> list:
+    keys = {p.data.tags.get(POINT_KEY) for p in parents}
+    return [
+        c
+        for c in children
+        if c.info.status == "RUNNING" and (c.data.tags.get(POINT_KEY) in keys) == current
+    ]

@@ -177,6 +177,17 @@ def test_figure_5b_lists_an_unfinished_trial_with_its_checkpoint(store, tmp_path
     assert "| 1/2 |" in section  # the line counts its finished trial only
     status = CliRunner().invoke(cli, ["status", "--store", str(copy)])
     assert f"  unfinished {run.info.run_name}: checkpoint at 10 of 20 episodes" in status.output
+    # a trial left RUNNING under a point key that no point has any more (stopped before
+    # --rerun-stale replaced its point) is not one a run resumes: counted apart, not listed
+    other = next(r for r in trials if r.data.tags["vip.trial"] == "0")
+    client.update_run(other.info.run_id, status="RUNNING")
+    client.set_tag(other.info.run_id, tracking.POINT_KEY, "0123456789abcdef")
+    status = CliRunner().invoke(cli, ["status", "--store", str(copy)]).output
+    head = next(x for x in status.splitlines() if x.startswith(FIG5B["name"] + ":"))
+    assert "1 unfinished, 1 abandoned under older code or settings" in head, head
+    assert f"unfinished {other.info.run_name}:" not in status
+    md = render(copy, tmp_path / "docs2", smoke=True).read_text()
+    assert f"- {other.info.run_name}:" not in md
 
 
 def test_figure_5b_shows_each_lines_final_cost(store, tmp_path):
