@@ -156,7 +156,8 @@ def compare(experiment, fmt, tracking_uri, store):
 @uri_option
 @store_option
 def status(tracking_uri, store):
-    """Every vip experiment in the store: points and trials finished / failed / unfinished."""
+    """Every vip experiment in the store: points and trials finished / failed / unfinished
+    (each with its checkpoint) / abandoned (left running under an old point key)."""
     client = MlflowClient(existing_store(tracking_uri, store))
     exps = tracking.vip_experiments(client)
     if not exps:
@@ -176,7 +177,7 @@ def status(tracking_uri, store):
             f"{counts.get('FINISHED', 0)}/{expected} trials finished, "
             f"{counts.get('FAILED', 0)} failed, "
             f"{len(tracking.unfinished(parents, children))} unfinished"
-            + (f", {gone} abandoned under older code or settings" if gone else "")
+            + (f", {gone} abandoned under an old point key" if gone else "")
             + f"  [{exp.tags.get('vip.config', '')}]"
         )
         for line in tracking.progress_lines(parents, children):

@@ -129,11 +129,13 @@ def _spread_note(ctx: Context, evaluated: dict) -> str:
                 finals[p.label] = (c.final[0], c.trials_text)
         if not finals:
             continue
-        label, (cost, trials) = min(finals.items(), key=lambda kv: kv[1][0])
+        best, (cost, trials) = min(finals.items(), key=lambda kv: kv[1][0])
+        named = best
         if key == "sigma4a":
-            label = f"VIP-diag at sigma^2 {label.split('init_action_var=')[-1]}"
+            named = f"VIP-diag at sigma^2 {best.split('init_action_var=')[-1]}"
+        # the lowest of several points is biased low: the count says how many were tried
         note += (
-            f"; {label} ({what} diagnostic, {trials}): {num(cost)}, "
+            f"; {named} ({what} diagnostic, {trials}, lowest of {len(finals)}): {num(cost)}, "
             f"below CMA-ES's mean: {yes(cost < cma)}"
         )
     return note

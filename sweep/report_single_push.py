@@ -1,4 +1,5 @@
-"""The report's diagnostics (ours): the 4-link single push, ladders and spread; 4a's spread.
+"""The report's diagnostics (ours): the 4-link single push, ladders and spread; 4a's spread
+and 4a's VIP-full settings (n_act x N, with a heat map).
 
 Figure 5b asks VIP to learn 16 push directions at once. This section shows, per single
 fixed push learned from scratch, what VIP-diag and CMA-ES reach, so that a Figure 5b that
@@ -120,41 +121,79 @@ def diagnostic(ctx: Context, key: str) -> str:
 
 def settings_4a(ctx: Context) -> str:
     """The n_act x N diagnostic of Figure 4a's VIP-full: its table and a heat map of the
-    final median cost, one panel per P_z; empty until it is run."""
+    final median cost, one panel per P_z; empty until it is run.
+
+    Like with like: the reference numbers from Figure 4a are over the trials (seeds) the
+    diagnostic has run, and its point at Figure 4a's n_act and N is Figure 4a's VIP-full
+    point, so the two are set side by side per trial (the same seeds under the same code
+    give the same numbers; a trial of Figure 4a reused from older code need not).
+    """
     text = diagnostic(ctx, "settings4a")
     if not text:
         return ""
-    cells = {}
+    cells, counts, seeds, by_setting = {}, set(), None, {}
     for p in ctx.exp("settings4a").points:
         c = line(p.label, [p], "cost")
-        if c is not None:
-            key = (float(p.param("n_act")), float(p.param("N")), f"{float(p.param('P_z')):g}")
-            cells[key] = c.final[0]
+        values = [p.param(k) for k in ("n_act", "N", "P_z")]
+        if c is None or None in values:
+            continue  # no finished trial, or a point of an older config without the keys
+        n_act, N, P_z = (float(v) for v in values)
+        cells[(n_act, N, f"{P_z:g}")] = c.final[0]
+        counts.add(c.n_trials)
+        seeds = set(p.trial_index) if seeds is None else seeds & set(p.trial_index)
+        by_setting[(n_act, N)] = p
     n_acts, windows = sorted({k[0] for k in cells}), sorted({k[1] for k in cells})
     panels = {}
     for (n_act, N, P_z), value in cells.items():
         grid = panels.setdefault(("VIP-full", P_z), np.full((len(n_acts), len(windows)), np.nan))
         grid[n_acts.index(n_act), windows.index(N)] = value
     path, rel = ctx.png("two_link_settings_heatmap")
-    title = "Figure 4a's VIP-full: final median cost per (n_act, N)"
+    k = "-".join(str(n) for n in sorted({min(counts), max(counts)}))
+    title = f"Figure 4a's VIP-full: final median cost per (n_act, N), {k} trials a cell"
     plots.save(plots.heatmaps(panels, n_acts, windows, "n_act", "N", title, "cost", "P_z"), path)
-    reference = ""
+    return text + f"\n\n![]({rel})" + _reference_4a(ctx, cells, sorted(seeds or ()), by_setting)
+
+
+def _by_trial(points) -> dict[int, float]:
+    """The final cost of each finished trial of ``points``, by trial index (seed)."""
+    out = {}
+    for p in points:
+        for i, f in zip(p.trial_index, p.series("cost")[:, -1], strict=True):
+            out[i] = float(f)
+    return out
+
+
+def _finals(points, seeds) -> list[float]:
+    """The final costs of the trials ``seeds`` (trial indices) of ``points``."""
+    return [f for i, f in _by_trial(points).items() if i in seeds]
+
+
+def _reference_4a(ctx: Context, cells: dict, seeds: list[int], by_setting: dict) -> str:
     a = ctx.exp("4a")
-    if a is not None:
-        finals = {
-            v: x.final[0]
-            for v, pts in a.by_variant().items()
-            if (x := line(v, pts, "cost")) is not None
-        }
-        if "CMA-ES" in finals and cells:
-            best = min(cells.values())
-            reference = (
-                f"\n\nFigure 4a's final costs for reference: VIP-full "
-                f"{num(finals.get('VIP-full', np.nan))}, CMA-ES's mean {num(finals['CMA-ES'])}; "
-                f"the lowest point here {num(best)}, below CMA-ES's mean: "
-                f"{yes(best < finals['CMA-ES'])}."
+    variants = {} if a is None else a.by_variant()
+    if "CMA-ES" not in variants or not cells or not seeds:
+        return ""
+    ref = {v: _finals(variants[v], seeds) for v in ("VIP-full", "CMA-ES") if v in variants}
+    cma = float(np.median(ref["CMA-ES"])) if ref["CMA-ES"] else np.nan
+    vip = float(np.median(ref["VIP-full"])) if ref.get("VIP-full") else np.nan
+    best = min(cells.values())
+    trials = ", ".join(str(i) for i in seeds)
+    text = (
+        f"\n\nFigure 4a over the same trials ({trials}): VIP-full {num(vip)}, CMA-ES's mean "
+        f"{num(cma)}; the lowest of the {len(cells)} points here {num(best)}, below CMA-ES's "
+        f"mean: {yes(best < cma)}."
+    )
+    full = variants.get("VIP-full", [])
+    setting = tuple(float(full[0].param(k, "nan")) for k in ("n_act", "N")) if full else None
+    if setting in by_setting:
+        here, there = _by_trial([by_setting[setting]]), _by_trial(full)
+        pairs = [f"trial {i} {num(f)} / {num(there[i])}" for i, f in here.items() if i in there]
+        if pairs:
+            text += (
+                f" Its point n_act {setting[0]:g}, N {setting[1]:g} is Figure 4a's VIP-full "
+                "(final cost here / there): " + "; ".join(pairs) + "."
             )
-    return text + f"\n\n![]({rel})" + reference
+    return text
 
 
 def single_push(ctx: Context) -> str:

@@ -167,8 +167,10 @@ def set_experiment_tag(client: MlflowClient, exp_id: str, key: str, value: str) 
     """Set an experiment tag that a rival driver may be setting at the same moment.
 
     MLflow's SQL store writes a tag as select-then-insert, so two drivers that both find
-    it missing both insert and the second fails on the table's unique key. The rival's
-    row is there by then, so one more try updates it; any other failure is raised."""
+    it missing both insert and the second fails on the table's unique key (over a tracking
+    server, as an error response). Whatever the backend's error, if the tag exists once the
+    write has failed, the rival's row is there and one more write updates it (that one
+    cannot race again: it is an update); a failure with the tag still missing is raised."""
     from mlflow.exceptions import MlflowException
 
     try:
@@ -304,16 +306,16 @@ def progress_lines(parents, children) -> list[str]:
 
 
 def unfinished(parents, children) -> list:
-    """The trial runs left RUNNING (a stopped driver) that a ``run`` of today's points will
-    take up: those of a current point's key."""
+    """The trial runs left RUNNING (a stopped driver, or one still running) under the key of
+    one of the experiment's point runs: a ``run`` of that point takes them up."""
     return _running(parents, children, current=True)
 
 
 def abandoned(parents, children) -> list:
     """Trial runs left RUNNING under a point key no point has any more: stopped before
     ``--reuse-stale``/``--rerun-stale`` re-keyed or deleted their point's finished trials
-    (:mod:`sweep.stale` handles finished trials only). No ``run`` resumes them; their
-    checkpoints are of other code or settings."""
+    (:mod:`sweep.stale` handles finished trials only). No ``run`` resumes them, and none
+    deletes them (left alone: a driver of the old settings may still hold one)."""
     return _running(parents, children, current=False)
 
 

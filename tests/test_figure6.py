@@ -184,7 +184,7 @@ def test_figure_5b_lists_an_unfinished_trial_with_its_checkpoint(store, tmp_path
     client.set_tag(other.info.run_id, tracking.POINT_KEY, "0123456789abcdef")
     status = CliRunner().invoke(cli, ["status", "--store", str(copy)]).output
     head = next(x for x in status.splitlines() if x.startswith(FIG5B["name"] + ":"))
-    assert "1 unfinished, 1 abandoned under older code or settings" in head, head
+    assert "1 unfinished, 1 abandoned under an old point key" in head, head
     assert f"unfinished {other.info.run_name}:" not in status
     md = render(copy, tmp_path / "docs2", smoke=True).read_text()
     assert f"- {other.info.run_name}:" not in md

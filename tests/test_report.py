@@ -45,6 +45,10 @@ FIG4A = {
             "learner": "vip-i",
             "hyper": {"L": 2, "learn_sigma": False, "init_action_var": 0.05},
         },
+        "VIP-full": {
+            "learner": "vip-i",
+            "hyper": {"L": 2, "P_z": 300, "learn_sigma": True, "init_action_var": 0.05},
+        },
         "CMA-ES": {"learner": "cmaes", "hyper": {"popsize": 6, "report": "mean"}},
     },
 }
@@ -70,7 +74,7 @@ SETTINGS_4A = {
         "VIP-full": {
             "learner": "vip-i",
             "hyper": {"L": 2, "P_z": 300, "learn_sigma": True, "init_action_var": 0.05},
-            "sweep": {"n_act": [2, 5], "N": [6, 12]},
+            "sweep": {"n_act": [2, 5], "N": [12, 1000]},  # 5, 1000: Figure 4a's VIP-full
         }
     },
 }
@@ -135,7 +139,10 @@ def test_figure_4a_spread_diagnostic_follows_figure_4a_and_enters_its_check(stor
     summary = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
     check = next(r for r in summary if r["figure"] == "4a")["check"]
     spread = best.split("init_action_var=")[1]
-    assert f"VIP-diag at sigma^2 {spread} (spread diagnostic, 1/1): {num(finals[best])}" in check
+    assert (
+        f"VIP-diag at sigma^2 {spread} (spread diagnostic, 1/1, lowest of 2): {num(finals[best])}"
+        in check
+    )
 
 
 def test_figure_4a_settings_diagnostic_has_its_heat_map_and_enters_the_check(store, tmp_path):
@@ -153,10 +160,20 @@ def test_figure_4a_settings_diagnostic_has_its_heat_map_and_enters_the_check(sto
     points = StoreReader(store).experiment("two-link-settings-smoke").points
     finals = {p.label: float(np.median(p.series("cost")[:, -1])) for p in points}
     best = min(finals, key=finals.get)
-    assert f"the lowest point here {num(finals[best])}" in section
+    assert f"the lowest of the 4 points here {num(finals[best])}" in section
+    # the point at Figure 4a's settings is Figure 4a's VIP-full: the same seed, the same code
+    fig4a = StoreReader(store).experiment("fig4a-two-link-single-force-smoke").points
+    (full,) = [p for p in fig4a if p.label == "VIP-full"]
+    there = float(full.series("cost")[0, -1])
+    (point,) = [p for p in points if (float(p.param("n_act")), float(p.param("N"))) == (5, 1000)]
+    here = finals[point.label]
+    assert (
+        here == there
+        and f"(final cost here / there): trial 0 {num(here)} / {num(there)}" in section
+    )
     summary = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
     check = next(r for r in summary if r["figure"] == "4a")["check"]
-    assert f"; {best} (settings diagnostic, 1/1): {num(finals[best])}" in check
+    assert f"; {best} (settings diagnostic, 1/1, lowest of 4): {num(finals[best])}" in check
 
 
 def test_best_train_cost_is_the_running_minimum_of_the_trials_costs(store):

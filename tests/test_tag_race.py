@@ -20,7 +20,9 @@ def _set_at_once(uri, exp_id, key, barrier, out):
         out.put(f"{type(e).__name__}: {e}"[:300])
 
 
-def test_drivers_setting_one_new_experiment_tag_at_once_all_succeed(tmp_path):
+def test_drivers_setting_one_new_experiment_tag_at_once_all_succeed(tmp_path, monkeypatch):
+    # no pooled SQLite connection survives the fork: each process opens its own, as drivers do
+    monkeypatch.setenv("MLFLOW_SQLALCHEMYSTORE_POOLCLASS", "NullPool")
     uri = tracking.default_tracking_uri(tmp_path)
     exp_id = MlflowClient(uri).create_experiment("tag-race")
     ctx = mp.get_context("fork")
