@@ -149,7 +149,7 @@ def settings_4a(ctx: Context) -> str:
         grid[n_acts.index(n_act), windows.index(N)] = value
     path, rel = ctx.png("two_link_settings_heatmap")
     k = "-".join(str(n) for n in sorted({min(counts), max(counts)}))
-    title = f"Figure 4a's VIP-full: final median cost per (n_act, N), {k} trials a cell"
+    title = f"Figure 4a's VIP-full: final median cost per (n_act, N), {k} trial(s) a cell"
     plots.save(plots.heatmaps(panels, n_acts, windows, "n_act", "N", title, "cost", "P_z"), path)
     return text + f"\n\n![]({rel})" + _reference_4a(ctx, cells, sorted(seeds or ()), by_setting)
 
