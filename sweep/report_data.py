@@ -51,6 +51,7 @@ class Point:
     cpu_seconds: list[float] = field(default_factory=list)  # the trial process's CPU time
     reused: int = 0  # finished trials recorded under older code or settings (--reuse-stale)
     clipped: int = 0  # CMA-ES trials evaluated at the clipped internal mean (CLIPPED_MEAN)
+    resumed: int = 0  # trials resumed from a checkpoint: their cpu_seconds are since then
 
     @property
     def n_trials(self) -> int:
@@ -166,7 +167,7 @@ class StoreReader:
             elif c.info.status == "FAILED":
                 failed += 1
         curves, seconds, cpu_seconds, commits, dirty = [], [], [], [], False
-        reused = clipped = 0
+        reused = clipped = resumed = 0
         indices = sorted(finished)
         for i in indices:
             run = finished[i]
@@ -181,6 +182,7 @@ class StoreReader:
             dirty |= run.data.tags.get("vip.git_dirty") == "true"
             reused += REUSED in run.data.tags
             clipped += p.get("learner") == "cmaes" and recorded_code(run) in CLIPPED_MEAN
+            resumed += int(run.data.tags.get("vip.resumed_at") or 0) > 0
         return Point(
             experiment=exp_name,
             label=p.get("label", parent.info.run_name),
@@ -197,6 +199,7 @@ class StoreReader:
             cpu_seconds=cpu_seconds,
             reused=reused,
             clipped=clipped,
+            resumed=resumed,
         )
 
     def _curve(self, run) -> dict:

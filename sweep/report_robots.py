@@ -332,5 +332,10 @@ def timing(ctx: Context) -> str:
 
 
 def cpu_text(points) -> str:
+    """Median CPU per trial; a resumed trial's process counted only from its resume on."""
     cpu = [c for p in points for c in p.cpu_seconds]
-    return f"{duration(float(np.median(cpu)))} ({len(cpu)} trials)" if cpu else "-"
+    if not cpu:
+        return "-"
+    resumed = sum(p.resumed for p in points)
+    note = f"; {resumed} resumed: CPU since the last resume only" if resumed else ""
+    return f"{duration(float(np.median(cpu)))} ({len(cpu)} trials{note})"

@@ -210,6 +210,12 @@ def test_killed_driver_resumes_the_trial_from_its_checkpoint(ray_cluster, tmp_pa
     resumed_at = int(run.data.tags["vip.resumed_at"])
     print(f"checkpoint at {killed_at} when killed; resumed at {resumed_at} of 90")
     assert resumed_at >= killed_at  # the killed trial's work was not done again
+    # its CPU is of the resumed process only, and the report's CPU column says so
+    from sweep.report_data import StoreReader
+    from sweep.report_robots import cpu_text
+
+    (point,) = StoreReader(tmp_path).experiment(config.name).points
+    assert point.resumed == 1 and "1 resumed: CPU since the last resume only" in cpu_text([point])
     assert "vip.checkpoint" not in run.data.tags  # a finished trial drops its checkpoint
     client = MlflowClient(tracking.default_tracking_uri(tmp_path))
     assert not [a for a in client.list_artifacts(run.info.run_id) if "checkpoint" in a.path]
