@@ -135,7 +135,8 @@ def _two_by_two_text(cells: dict) -> str:
         if ("vip-i", tw) in cells and ("vip-m", tw) in cells:
             c_i, c_m = cells[("vip-i", tw)][1].final[0], cells[("vip-m", tw)][1].final[0]
             margins.append(f"with `{tw}` for both, I is lower by {100 * margin(c_i, c_m):.1f} %")
-    said = ("; ".join(margins) + ".") if margins else "The like-with-like cells are not run yet."
+    said = ("; ".join(margins) + ".") if margins else "the like-with-like cells are not run yet."
+    said = said[0].upper() + said[1:]
     return (
         "Projection x `target_weights` (final cost, median [25 %, 75 %]): the headline lines "
         "use each projection's default, so only a column compares the projections with "

@@ -97,6 +97,20 @@ class Experiment:
         return out
 
 
+def current_points(points: list[Point]) -> list[Point]:
+    """Without the empty leftovers: a point run with no finished trial whose label has
+    another point run (one of an older key, from a run stopped before its first trial
+    finished, or re-keyed since). Of several empty ones of a label the latest stays, so a
+    point not run yet is still shown, once; ``points`` are in start order."""
+    with_trials = {p.label for p in points if p.curves}
+    latest_empty = {p.label: i for i, p in enumerate(points) if not p.curves}
+    return [
+        p
+        for i, p in enumerate(points)
+        if p.curves or (p.label not in with_trials and latest_empty[p.label] == i)
+    ]
+
+
 def resolve_artifact_dir(artifact_uri: str, store_dir: Path | None) -> Path | None:
     """A run's artifact directory: under ``store_dir/mlruns`` first, then the recorded URI."""
     parsed = urlparse(artifact_uri)
@@ -148,10 +162,11 @@ class StoreReader:
             config=exp.tags.get("vip.config", ""),
             unfinished=tracking.progress_lines(parents, children),
         )
-        for parent in sorted(parents, key=lambda r: r.info.start_time):
-            out.points.append(
-                self._point(name, parent, by_key.get(parent.data.tags.get(tracking.POINT_KEY), []))
-            )
+        points = [
+            self._point(name, parent, by_key.get(parent.data.tags.get(tracking.POINT_KEY), []))
+            for parent in sorted(parents, key=lambda r: r.info.start_time)
+        ]
+        out.points = current_points(points)
         return out
 
     def _point(self, exp_name: str, parent, children) -> Point:

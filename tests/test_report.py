@@ -14,7 +14,13 @@ from mlflow.tracking import MlflowClient
 from sweep import aggregates, tracking
 from sweep.cli import cli
 from sweep.report import render
-from sweep.report_data import Point, StoreReader, averaged_over_points, resolve_artifact_dir
+from sweep.report_data import (
+    Point,
+    StoreReader,
+    averaged_over_points,
+    current_points,
+    resolve_artifact_dir,
+)
 from sweep.trial import with_best_train_cost
 from tests.conftest import write_store
 
@@ -362,3 +368,27 @@ def test_the_line_search_section_compares_both_rules_with_their_cpu_time(store, 
         row = next(r for r in section.splitlines() if r.startswith(f"| {rule} |"))
         assert "2/2" in row
     assert "CPU per trial" in md  # the summary row compares the two
+
+
+def test_an_empty_point_run_of_an_older_key_is_not_a_second_point(store, tmp_path):
+    """A driver stopped before a point's first trial finished, under a key since replaced,
+    leaves a parent run without trials; it must not turn one line into two points (Figure
+    5a's 2x2 took such a line for "not run")."""
+    copy = tmp_path / "store"
+    shutil.copytree(store, copy)
+    client = MlflowClient(tracking.default_tracking_uri(copy))
+    exp = client.get_experiment_by_name("fig3-cannon-smoke")
+    parents = tracking.search(client, [exp.experiment_id], "tags.`vip.role` = 'point'")
+    (vip_m,) = [p for p in parents if p.data.params.get("label") == "VIP-M"]
+    for _ in range(2):  # two leftovers: both dropped, the line keeps its one point
+        old = client.create_run(exp.experiment_id, run_name="VIP-M", tags={
+            "vip.role": "point", tracking.POINT_KEY: "0123456789abcdef"})  # fmt: skip
+        for k, v in vip_m.data.params.items():
+            client.log_param(old.info.run_id, k, v)
+    points = StoreReader(copy).experiment("fig3-cannon-smoke").by_variant()
+    assert len(points["VIP-M"]) == 1 and points["VIP-M"][0].n_trials == 2
+    # a point with no trial at all is still listed, once
+    b = Point("e", "not run", "X", "vip-i", {}, 3, [], [], [], [], False)
+    a = Point("e", "not run", "X", "vip-i", {}, 3, [], [], [], [], False)
+    assert len(current_points([a, b])) == 1
+    assert current_points([a, b])[0] is b
