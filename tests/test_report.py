@@ -127,12 +127,17 @@ def test_report_renders_the_store_and_its_numbers_are_the_stores(store, tmp_path
     assert "not run yet" in by_figure["5b"]["ours"] and "not run yet" in by_figure["1"]["ours"]
 
 
+def rendered(store, tmp_path, title) -> tuple[str, str]:
+    """The smoke report, and its section under ``title`` (up to the next section)."""
+    md = render(store, tmp_path / "docs", smoke=True).read_text()
+    return md, md.split(title)[1].split("\n## ")[0]
+
+
 def test_figure_4a_spread_diagnostic_follows_figure_4a_and_enters_its_check(store, tmp_path):
     from sweep.report_lines import num
 
-    md = render(store, tmp_path / "docs", smoke=True).read_text()
     title = "## Figure 4a, VIP-diag's exploration spread"
-    section = md.split(title)[1].split("\n## ")[0]
+    md, section = rendered(store, tmp_path, title)
     assert "configs/two_link_sigma_smoke.yaml" in section
     rows = [r for r in section.splitlines() if r.startswith("| VIP-diag")]
     assert [r.split(" | ")[0].split("init_action_var=")[1] for r in rows] == ["0.005", "0.02"]
@@ -154,9 +159,8 @@ def test_figure_4a_spread_diagnostic_follows_figure_4a_and_enters_its_check(stor
 def test_figure_4a_settings_diagnostic_has_its_heat_map_and_enters_the_check(store, tmp_path):
     from sweep.report_lines import num
 
-    md = render(store, tmp_path / "docs", smoke=True).read_text()
     title = "## Figure 4a, VIP-full's n_act and history window N"
-    section = md.split(title)[1].split("\n## ")[0]
+    md, section = rendered(store, tmp_path, title)
     assert "configs/two_link_settings_smoke.yaml" in section
     rows = [r for r in section.splitlines() if r.startswith("| VIP-full")]
     assert len(rows) == 4 and all("| 1/1 |" in r for r in rows)
