@@ -61,10 +61,46 @@ def no_leftover_processes():
         )
 
 
+_HANDED_OUT: set[int] = set()  # ports given to a process that may not have bound them yet
+
+
+def free_ports(n: int) -> list[int]:
+    """``n`` distinct free ports of 127.0.0.1, none handed out before in this session.
+
+    The sockets are held open together while the ports are chosen: one after the other,
+    a released port can come back at once, and Ray refused to start when two of its
+    components were given the same one (a CI failure of 2026-12-17)."""
+    held, ports = [], []
+    try:
+        while len(ports) < n:
+            s = socket.socket()
+            held.append(s)
+            s.bind(("127.0.0.1", 0))
+            port = s.getsockname()[1]
+            if port not in _HANDED_OUT:
+                ports.append(port)
+                _HANDED_OUT.add(port)
+    finally:
+        for s in held:
+            s.close()
+    return ports
+
+
 def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    return free_ports(1)[0]
+
+
+def ray_agent_ports() -> list[str]:
+    """The node's agent and metrics ports, distinct (``ray start`` flags)."""
+    names = (
+        "dashboard-agent-listen",
+        "dashboard-agent-grpc",
+        "runtime-env-agent",
+        "metrics-export",
+    )
+    return [
+        f"--{name}-port={port}" for name, port in zip(names, free_ports(len(names)), strict=True)
+    ]
 
 
 def sweep_env(**extra) -> dict:
@@ -168,10 +204,7 @@ class RayCluster:
             f"--num-cpus={head_cpus}",
             f"--temp-dir={self.temp_dir}",
             "--include-dashboard=false",
-            f"--dashboard-agent-listen-port={free_port()}",
-            f"--dashboard-agent-grpc-port={free_port()}",
-            f"--runtime-env-agent-port={free_port()}",
-            f"--metrics-export-port={free_port()}",
+            *ray_agent_ports(),
         ]
         if head_resources:
             args.append(f"--resources={head_resources}")
@@ -186,10 +219,7 @@ class RayCluster:
             f"--address={self.address}",
             "--node-ip-address=127.0.0.1",
             f"--num-cpus={cpus}",
-            f"--dashboard-agent-listen-port={free_port()}",
-            f"--dashboard-agent-grpc-port={free_port()}",
-            f"--runtime-env-agent-port={free_port()}",
-            f"--metrics-export-port={free_port()}",
+            *ray_agent_ports(),
         ]
         if resources:
             args.append(f"--resources={resources}")
