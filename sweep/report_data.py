@@ -98,17 +98,9 @@ class Experiment:
 
 
 def current_points(points: list[Point]) -> list[Point]:
-    """Without the empty leftovers: a point run with no finished trial whose label has
-    another point run (one of an older key, from a run stopped before its first trial
-    finished, or re-keyed since). Of several empty ones of a label the latest stays, so a
-    point not run yet is still shown, once; ``points`` are in start order."""
-    with_trials = {p.label for p in points if p.curves}
-    latest_empty = {p.label: i for i, p in enumerate(points) if not p.curves}
-    return [
-        p
-        for i, p in enumerate(points)
-        if p.curves or (p.label not in with_trials and latest_empty[p.label] == i)
-    ]
+    """``points`` (in start order) without the empty leftovers of older keys
+    (:func:`sweep.tracking.without_empty_leftovers`)."""
+    return tracking.without_empty_leftovers(points, lambda p: p.label, lambda p: bool(p.curves))
 
 
 def resolve_artifact_dir(artifact_uri: str, store_dir: Path | None) -> Path | None:

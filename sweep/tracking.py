@@ -326,3 +326,18 @@ def _running(parents, children, current: bool) -> list:
         for c in children
         if c.info.status == "RUNNING" and (c.data.tags.get(POINT_KEY) in keys) == current
     ]
+
+
+def without_empty_leftovers(items: list, label, filled) -> list:
+    """``items`` (point runs, or what is read from them; in start order) without the empty
+    leftovers: one with no finished trial (``filled(item)`` false) whose ``label(item)``
+    has another point run, left by a driver stopped before a point's first trial finished
+    under a key since replaced. Of several empty ones of a label the latest stays, so a
+    point not run yet is still shown, once."""
+    with_trials = {label(x) for x in items if filled(x)}
+    latest_empty = {label(x): i for i, x in enumerate(items) if not filled(x)}
+    return [
+        x
+        for i, x in enumerate(items)
+        if filled(x) or (label(x) not in with_trials and latest_empty[label(x)] == i)
+    ]

@@ -376,8 +376,8 @@ def test_the_line_search_section_compares_both_rules_with_their_cpu_time(store, 
 
 def test_an_empty_point_run_of_an_older_key_is_not_a_second_point(store, tmp_path):
     """A driver stopped before a point's first trial finished, under a key since replaced,
-    leaves a parent run without trials; it must not turn one line into two points (Figure
-    5a's 2x2 took such a line for "not run")."""
+    leaves a parent run without trials; it must not turn one line into two points, in the
+    report (Figure 5a's 2x2 took such a line for "not run") or in `compare`."""
     copy = tmp_path / "store"
     shutil.copytree(store, copy)
     client = MlflowClient(tracking.default_tracking_uri(copy))
@@ -391,6 +391,9 @@ def test_an_empty_point_run_of_an_older_key_is_not_a_second_point(store, tmp_pat
             client.log_param(old.info.run_id, k, v)
     points = StoreReader(copy).experiment("fig3-cannon-smoke").by_variant()
     assert len(points["VIP-M"]) == 1 and points["VIP-M"][0].n_trials == 2
+    # and `compare`'s rows (sweep.aggregates) drop them too
+    rows = [r for r in aggregates.summary_rows(client, exp.experiment_id) if r["point"] == "VIP-M"]
+    assert [(r["trials"], r["of"]) for r in rows] == [(2, 2)]
     # a point with no trial at all is still listed, once
     b = Point("e", "not run", "X", "vip-i", {}, 3, [], [], [], [], False)
     a = Point("e", "not run", "X", "vip-i", {}, 3, [], [], [], [], False)
