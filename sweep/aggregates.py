@@ -15,7 +15,7 @@ import yaml
 from mlflow.entities import Metric
 from mlflow.exceptions import MlflowException
 
-from sweep.tracking import POINT_KEY, ROLE, log_batch, search, without_empty_leftovers
+from sweep.tracking import POINT_KEY, ROLE, current_point_runs, log_batch, search
 
 AGGREGATED_BY = "vip.aggregated_by"  # param: the driver that aggregates (written once)
 # params of a parent that name it rather than say what was swept
@@ -90,12 +90,7 @@ def summary_rows(client, exp_id: str, metric: str | None = None) -> list[dict]:
             by_key.setdefault(key, []).append(child)
         elif child.info.status == "FAILED":
             failed[key] = failed.get(key, 0) + 1
-    # a point run left empty under an old key is not a second point of its label
-    parents = without_empty_leftovers(
-        sorted(parents, key=lambda p: p.info.start_time or 0),
-        lambda p: p.data.params.get("label", p.info.run_name),
-        lambda p: bool(by_key.get(p.data.tags.get(POINT_KEY))),
-    )
+    parents = current_point_runs(parents, children)  # not the empty ones of old keys
     swept = swept_keys(parents)
     rows = []
     for parent in parents:

@@ -166,12 +166,13 @@ def status(tracking_uri, store):
     for exp in sorted(exps, key=lambda e: e.name):
         parents = tracking.search(client, [exp.experiment_id], f"tags.`{tracking.ROLE}` = 'point'")
         children = tracking.search(client, [exp.experiment_id], f"tags.`{tracking.ROLE}` = 'trial'")
+        gone = len(tracking.abandoned(parents, children))
+        parents = tracking.current_point_runs(parents, children)
         expected = sum(int(p.data.params.get("trials", 0)) for p in parents)
         counts = {}
         for c in children:
             counts[c.info.status] = counts.get(c.info.status, 0) + 1
         done_points = sum(p.info.status == "FINISHED" for p in parents)
-        gone = len(tracking.abandoned(parents, children))
         click.echo(
             f"{exp.name}: {done_points}/{len(parents)} points complete, "
             f"{counts.get('FINISHED', 0)}/{expected} trials finished, "

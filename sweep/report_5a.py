@@ -93,6 +93,10 @@ def figure_5a(ctx: Context) -> str:
         if s:
             ours += "; balanced " + ", ".join(f"{k} {num(v)}" for k, v in s.items())
         check = f"I better than M: {yes(c_i < c_m)}"
+        if "VIP-single" in cost:  # the paper: VIP-single slightly worse than VIP-I
+            c_s = cost["VIP-single"].final[0]
+            ours += f"; VIP-single {num(c_s)} (mean over its points)"
+            check += f"; VIP-single worse than VIP-I: {yes(c_s > c_i)}"
     cells = two_by_two(variants, cost, succ)
     same = [
         (tw, cells[("vip-i", tw)][1].final[0], cells[("vip-m", tw)][1].final[0])

@@ -167,7 +167,7 @@ def row(ctx, figure, paper, ours, check, lines) -> None:
             "paper": paper,
             "ours": ours,
             "check": check,
-            "trials": ", ".join(sorted({x.trials_text for x in lines})),
+            "trials": trials_column(lines),
             "budget": ", ".join(sorted({x.budget for x in lines})),
             "time": ", ".join(
                 f"{x.name} {duration(x.seconds)}" for x in lines if "best so far" not in x.name
@@ -176,6 +176,15 @@ def row(ctx, figure, paper, ours, check, lines) -> None:
             + (" (dirty)" if any(x.dirty for x in lines) else ""),
         }
     )
+
+
+def trials_column(lines: list[Line]) -> str:
+    """The summary's trial counts: one text if every line has it, else each line's, named
+    (a bare "1/1, 3/3" does not say which line has 1)."""
+    texts = {x.trials_text for x in lines}
+    if len(texts) <= 1:
+        return "".join(texts)
+    return ", ".join(f"{x.name} {x.trials_text}" for x in lines if "best so far" not in x.name)
 
 
 def yes(ok: bool) -> str:

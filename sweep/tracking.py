@@ -341,3 +341,14 @@ def without_empty_leftovers(items: list, label, filled) -> list:
         for i, x in enumerate(items)
         if filled(x) or (label(x) not in with_trials and latest_empty[label(x)] == i)
     ]
+
+
+def current_point_runs(parents: list, children: list) -> list:
+    """The point runs in start order without the empty leftovers of old keys
+    (:func:`without_empty_leftovers`), as ``status``, ``compare`` and the report count them."""
+    done = {c.data.tags.get(POINT_KEY) for c in children if c.info.status == "FINISHED"}
+    return without_empty_leftovers(
+        sorted(parents, key=lambda p: p.info.start_time or 0),
+        lambda p: p.data.params.get("label", p.info.run_name),
+        lambda p: p.data.tags.get(POINT_KEY) in done,
+    )

@@ -377,7 +377,7 @@ def test_the_line_search_section_compares_both_rules_with_their_cpu_time(store, 
 def test_an_empty_point_run_of_an_older_key_is_not_a_second_point(store, tmp_path):
     """A driver stopped before a point's first trial finished, under a key since replaced,
     leaves a parent run without trials; it must not turn one line into two points, in the
-    report (Figure 5a's 2x2 took such a line for "not run") or in `compare`."""
+    report (Figure 5a's 2x2 took such a line for "not run"), `compare` or `status`."""
     copy = tmp_path / "store"
     shutil.copytree(store, copy)
     client = MlflowClient(tracking.default_tracking_uri(copy))
@@ -394,6 +394,9 @@ def test_an_empty_point_run_of_an_older_key_is_not_a_second_point(store, tmp_pat
     # and `compare`'s rows (sweep.aggregates) drop them too
     rows = [r for r in aggregates.summary_rows(client, exp.experiment_id) if r["point"] == "VIP-M"]
     assert [(r["trials"], r["of"]) for r in rows] == [(2, 2)]
+    status = CliRunner().invoke(cli, ["status", "--store", str(copy)]).output  # and `status`
+    n = len(parents)
+    assert f"fig3-cannon-smoke: {n}/{n} points complete, {2 * n}/{2 * n} trials" in status
     # a point with no trial at all is still listed, once
     b = Point("e", "not run", "X", "vip-i", {}, 3, [], [], [], [], False)
     a = Point("e", "not run", "X", "vip-i", {}, 3, [], [], [], [], False)

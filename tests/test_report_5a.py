@@ -11,6 +11,7 @@ import pytest
 from sweep import tracking
 from sweep.report import render
 from sweep.report_5a import margin
+from sweep.report_lines import Line, num, trials_column
 from tests.conftest import write_store
 
 VIP = {"L": 2, "n_act": 5, "P_z": 300, "learn_sigma": False, "init_action_var": 0.05}
@@ -28,6 +29,11 @@ FIG5A = {
         "VIP-M": {"projection": "M"},
         "VIP-I (v)": {"projection": "I", "hyper": {"target_weights": "v"}},
         "VIP-M (model)": {"projection": "M", "hyper": {"target_weights": "model"}},
+        "VIP-single": {
+            "projection": "I",
+            "plant": {"options": {"force_noise": [-1.25, 1.25]}},
+            "sweep": {"plant.force": [5.0, 20.0]},
+        },
     },
 }
 
@@ -38,18 +44,24 @@ def store(ray_cluster, tmp_path_factory):
     return write_store(ray_cluster, tmp_path_factory.mktemp("store5a"), [FIG5A])
 
 
-def final_costs(store) -> dict[str, float]:
-    """Each point's median final cost, read from the trials' metrics (not the report)."""
+def trial_costs(store) -> dict[str, dict[int, float]]:
+    """Each point's final cost per trial index, read from the trials' metrics (not the
+    report)."""
     from mlflow.tracking import MlflowClient
 
     client = MlflowClient(tracking.default_tracking_uri(store))
     exp = client.get_experiment_by_name(FIG5A["name"])
     trials = tracking.search(client, [exp.experiment_id], f"tags.`{tracking.ROLE}` = 'trial'")
-    by_label: dict[str, list[float]] = {}
+    by_label: dict[str, dict[int, float]] = {}
     for r in trials:
         label = client.get_run(r.data.tags[tracking.PARENT]).info.run_name
-        by_label.setdefault(label, []).append(r.data.metrics["final_cost"])
-    return {label: float(np.median(c)) for label, c in by_label.items()}
+        by_label.setdefault(label, {})[int(r.data.tags["vip.trial"])] = r.data.metrics["final_cost"]
+    return by_label
+
+
+def final_costs(store) -> dict[str, float]:
+    """Each point's median final cost over its trials."""
+    return {label: float(np.median(list(c.values()))) for label, c in trial_costs(store).items()}
 
 
 def test_the_2x2_puts_every_line_in_its_cell_and_compares_within_columns(store, tmp_path):
@@ -71,3 +83,30 @@ def test_the_2x2_puts_every_line_in_its_cell_and_compares_within_columns(store, 
     ours = next(r for r in summary if r["figure"] == "5a")["ours"]
     for tw, i, m in (("v", "VIP-I (v)", "VIP-M"), ("model", "VIP-I", "VIP-M (model)")):
         assert f"({100 * margin(cost[i], cost[m]):.1f} %)" in ours.split(f"both {tw}: ")[1]
+
+
+def test_vip_single_is_the_mean_over_its_points_and_checked_against_vip_i(store, tmp_path):
+    """The paper: VIP-single (a VIP per force) is slightly worse than VIP-I. The report's
+    VIP-single is the per-trial mean over its points, then the median over trials."""
+    render(store, tmp_path / "docs", smoke=True)
+    summary = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
+    row = next(r for r in summary if r["figure"] == "5a")
+    costs = trial_costs(store)
+    points = [c for label, c in costs.items() if label.startswith("VIP-single")]
+    assert len(points) == 2
+    c_s = float(np.median([np.mean([p[i] for p in points]) for i in (0, 1)]))
+    c_i = float(np.median(list(costs["VIP-I"].values())))
+    assert f"VIP-single {num(c_s)} (mean over its points)" in row["ours"]
+    verdict = "yes" if c_s > c_i else "**no**"
+    assert f"VIP-single worse than VIP-I: {verdict}" in row["check"]
+
+
+def test_the_summary_names_each_lines_trial_count_where_they_differ():
+    def line(name, n, reused=0):
+        return Line(name, np.arange(2), {}, (1.0, 1.0, 1.0), n, 20, "b", 1.0, [], reused=reused)
+
+    assert trials_column([line("A", 3), line("B", 3)]) == "3/20"
+    assert (
+        trials_column([line("VIP-I", 3, reused=3), line("VIP-M", 10), line("X best so far", 3)])
+        == "VIP-I 3/20 (3 reused), VIP-M 10/20"
+    )
