@@ -247,24 +247,7 @@ def sweep_heatmaps(ctx: Context) -> str:
     path, rel = ctx.png("sweep_cannon_heatmaps")
     title = "Cannon sweep: final median distance [m] per (n_act, P_z)"
     plots.save(plots.heatmaps(panels, n_acts, pzs, "n_act", "P_z", title, "distance [m]"), path)
-    names = ["projection", "N", "n_act", "P_z"]
-    sens = []
-    for k, name in enumerate(names):
-        by = {}
-        for r in recs:
-            by.setdefault(r[k], []).append(r[4])
-        meds = {v: float(np.median(x)) for v, x in by.items()}
-        spread = max(meds.values()) / max(min(meds.values()), 1e-12)
-        sens.append(
-            [
-                name,
-                ", ".join(
-                    f"{v if isinstance(v, str) else f'{v:g}'}: {num(m)}"
-                    for v, m in sorted(meds.items())
-                ),
-                num(spread),
-            ]
-        )
+    sens = sensitivity(recs)
     min_trials = min(r[5] for r in recs)
     best = min(recs, key=lambda r: r[4])
     row(
@@ -319,3 +302,36 @@ def line_search(ctx: Context) -> str:
         "CPU seconds of the trial process, median over trials (shared machine):\n\n"
         + table(["line_search", "final distance [m]", "trials", "CPU s / trial", "commit"], rows)
     )
+
+
+def sensitivity(recs: list) -> list[list[str]]:
+    """Per hyperparameter: the median over all other settings of the points' final median
+    distance, per value, and the worst / best ratio. ``recs``: (projection, N, n_act, P_z,
+    final median, trials, line) per sweep point."""
+    names = ["projection", "N", "n_act", "P_z"]
+    sens = []
+    for k, name in enumerate(names):
+        values = {}
+        for r in recs:
+            values.setdefault(r[0], set()).add(r[k])
+        # a setting one projection does not sweep (P_z: an I-projection option; VIP-M's
+        # points carry its default) says nothing about it: those points stay out of its row
+        used = [r for r in recs if k == 0 or len(values[r[0]]) > 1] or recs  # or unswept
+        if len(used) < len(recs):
+            name += f" ({', '.join(sorted({str(r[0]) for r in used}))} only)"
+        by = {}
+        for r in used:
+            by.setdefault(r[k], []).append(r[4])
+        meds = {v: float(np.median(x)) for v, x in by.items()}
+        spread = max(meds.values()) / max(min(meds.values()), 1e-12)
+        sens.append(
+            [
+                name,
+                ", ".join(
+                    f"{v if isinstance(v, str) else f'{v:g}'}: {num(m)}"
+                    for v, m in sorted(meds.items())
+                ),
+                num(spread),
+            ]
+        )
+    return sens
