@@ -273,7 +273,8 @@ def slim(store, out_dir):
     mb = 1024 * 1024
     click.echo(
         f"{out_dir}: {sizes['after'] / mb:.1f} MB (was {sizes['before'] / mb:.1f} MB, "
-        f"{sizes['rows_deleted']} history rows dropped)"
+        f"{sizes['rows_deleted']} history rows dropped, PNGs "
+        f"{sizes['png_bytes_saved'] / mb:.1f} MB smaller)"
     )
 
 

@@ -6,9 +6,12 @@ Takes the Figure 5b VIP trial (``--learner`` picks another line) with the highes
 balanced fraction (then the lowest final cost), reads the policy means it learned for the
 plant's 16 fixed pushes (its ``curve.json``, see :func:`sweep.trial.final_policy_means`),
 and simulates the plan of
-``n`` of them: stick-figure panels in one PNG (like the paper's Figure 6) and a Meshcat
-HTML animation per push, all logged to MLflow as a ``figure6`` run of the Figure 5b
-experiment (``vip-sweep report`` shows them). Decision: the pushes drawn are those with the
+``n`` of them: stick-figure panels in one PNG (like the paper's Figure 6) and one Meshcat
+HTML animation playing the pushes in turn (``figure6_four_link.html``; each push's start
+and end in ``figure6.json``, :mod:`sweep.meshcat_html`), all logged to MLflow as a
+``figure6`` run of the Figure 5b experiment (``vip-sweep report`` shows them). A new
+``figure6`` run deletes the experiment's earlier ones, which ``vip-sweep slim`` then leaves
+out of the committed store. Decision: the pushes drawn are those with the
 largest share on the shank, the thigh, the trunk and the arms in turn (the most different
 directions), so that different strategies show if there are any. It also counts, for every
 finished trial, how many of the 16 pushes its final policy balances
@@ -27,6 +30,7 @@ import yaml
 import plants
 from plants.push_recovery import episode_cost
 from sweep import tracking
+from sweep.meshcat_html import play_in_turn
 from sweep.report_data import StoreReader
 
 ROLE = "figure6"
@@ -162,7 +166,7 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vi
     summary["balanced_at_end"] = balanced_at_the_end(reader, experiment)
     summary["pushes"] = []
     with tempfile.TemporaryDirectory() as tmp:
-        files = []
+        pages = []
         for ax, i in zip(axes[0], picks, strict=True):
             meshcat = Meshcat()  # a local server, only to record the animation
             meshcat.Set2dRenderMode(
@@ -176,9 +180,7 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vi
                 f"{rollout.status} (T = {rollout.fall_time:.2f} s), C = {cost:.0f}",
                 fontsize=8,
             )
-            html = Path(tmp) / f"figure6_push{i:02d}.html"
-            html.write_text(meshcat.StaticHtml())
-            files.append(html)
+            pages.append(meshcat.StaticHtml())
             summary["pushes"].append(
                 {
                     "index": i,
@@ -186,9 +188,13 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vi
                     "status": rollout.status,
                     "fall_time": rollout.fall_time,
                     "cost": cost,
-                    "html": html.name,
                 }
             )
+        html = Path(tmp) / "figure6_four_link.html"
+        page, windows = play_in_turn(pages)
+        html.write_text(page)
+        for push, (start, end) in zip(summary["pushes"], windows, strict=True):
+            push.update(html=html.name, play=[start, end])
         fig.suptitle(
             f"Figure 6: learned 4-link strategies ({summary['line']} trial {summary['trial']} "
             f"of {experiment})",
@@ -202,11 +208,14 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vi
         client = reader.client
         exp = client.get_experiment_by_name(experiment)
         tags = {tracking.ROLE: ROLE, "vip.source_run": run.info.run_id}
+        earlier = reader.runs_with_role(experiment, ROLE)
         new = client.create_run(
             exp.experiment_id, tags={**tags, **tracking.provenance_tags()}, run_name="figure6"
         ).info.run_id
-        for path in [png, Path(tmp) / "figure6.json", *files]:
+        for path in [png, Path(tmp) / "figure6.json", html]:
             client.log_artifact(new, str(path))
         client.set_terminated(new, "FINISHED")
+        for old in earlier:  # superseded: the report reads the newest
+            client.delete_run(old.info.run_id)
     summary["run"] = new
     return summary

@@ -273,6 +273,8 @@ def figure_6(ctx: Context) -> str:
     for p in pushes:
         html = directory / p["html"]
         link = os.path.relpath(html, ctx.out) if html.is_file() else p["html"]
+        # one page plays every push in turn (figure6 runs before it had a page each)
+        when = " {:.1f}-{:.1f} s".format(*p["play"]) if "play" in p else ""
         rows.append(
             [
                 p["index"],
@@ -280,15 +282,15 @@ def figure_6(ctx: Context) -> str:
                 p["status"],
                 f"{p['fall_time']:.2f}",
                 num(p["cost"]),
-                f"[animation]({link})",
+                f"[animation]({link}){when}",
             ]
         )
     return (
         f"## Figure 6: learned 4-link strategies (`vip-sweep figure6`)\n\n![]({rel})\n\n"
         f"The plans the best Figure 5b trial of {summary.get('line', 'VIP')} (trial "
         f"{summary['trial']}; the paper's Figure 6 shows VIP's) learned for the pushes "
-        "with the largest share on the shank, thigh, trunk and arms; the Meshcat animations "
-        "are artifacts of the MLflow run.\n\n"
+        "with the largest share on the shank, thigh, trunk and arms; the Meshcat animation "
+        "(an artifact of the MLflow run) plays them in turn, at the times given.\n\n"
         + table(["push", "F [N s]", "outcome", "T [s]", "cost", "Meshcat"], rows)
     )
 

@@ -8,6 +8,9 @@ wherever the repository is cloned.
   ``run`` reads to resume), its final values stay in the database (``compare``), and the
   sweep points keep their median / quartile curves. The histories are most of the
   database: about 270 bytes a row, 150,000 rows for every figure at the paper's budget.
+  Its PNG artifacts (a learning curve per sweep point, 6 of the store's 47 MB) are
+  rewritten as 256-colour palette PNGs (:func:`repack_png`): line plots on white use far
+  fewer colours, and the file is about a third (measured: 52 kB to 21 kB).
 - ``relocate(store)``: MLflow records absolute artifact URIs; this rewrites the ones of
   runs and experiments to ``store/mlruns`` where the store is now, so that a later
   ``vip-sweep run --store`` extends the moved store in place (``report`` does not need it:
@@ -26,6 +29,24 @@ from pathlib import Path
 from urllib.parse import unquote, urlparse
 
 KEEP = ("seconds", "cpu_seconds")  # one-off trial metrics, logged at step 0
+
+
+def repack_png(path: Path) -> int:
+    """Rewrite the PNG ``path`` with a palette of 256 colours (alpha kept) if that is
+    smaller; returns the bytes saved. Pillow comes with matplotlib."""
+    import io
+
+    from PIL import Image
+
+    with Image.open(path) as image:
+        buffer = io.BytesIO()
+        image.convert("RGBA").quantize(256, method=Image.Quantize.FASTOCTREE).save(
+            buffer, "PNG", optimize=True
+        )
+    saved = path.stat().st_size - buffer.tell()
+    if saved > 0:
+        path.write_bytes(buffer.getvalue())
+    return max(saved, 0)
 
 
 def _size(path: Path) -> int:
@@ -100,9 +121,11 @@ def slim(src, dst) -> dict:
     con.execute("VACUUM")
     con.close()
     relocate(dst)
+    repacked = sum(repack_png(p) for p in sorted((dst / "mlruns").rglob("*.png")))
     return {
         "rows_deleted": deleted,
         "artifact_dirs_dropped": dropped,
+        "png_bytes_saved": repacked,
         "before": (src / "mlflow.db").stat().st_size + _size(src / "mlruns"),
         "after": (dst / "mlflow.db").stat().st_size + _size(dst / "mlruns"),
     }

@@ -66,11 +66,21 @@ class Chromium:
     def page_text(self, url: str, ready, timeout: float = 90) -> str:
         """Open ``url`` and return the page's text as soon as ``ready(text)`` holds (the
         last text read if the deadline passes: the caller's asserts say what is missing)."""
+        body = "document.body ? document.body.outerHTML : ''"
+        return self.evaluate(url, body, lambda v: ready(as_text(v or "")), timeout, as_text)
+
+    def evaluate(self, url: str, expression: str, ready, timeout: float = 90, then=None):
+        """Open ``url`` and evaluate the JavaScript ``expression`` every half second until
+        ``ready(value)`` holds; returns the value (``then(value)`` if given), the last one
+        read if the deadline passes."""
         with urllib.request.urlopen(f"http://127.0.0.1:{self.port}/json/list", timeout=10) as r:
             page = next(t for t in json.load(r) if t["type"] == "page")
-        return asyncio.run(self._poll(page["webSocketDebuggerUrl"], url, ready, timeout))
+        value = asyncio.run(
+            self._poll(page["webSocketDebuggerUrl"], url, expression, ready, timeout)
+        )
+        return then(value or "") if then else value
 
-    async def _poll(self, ws_url, url, ready, timeout) -> str:
+    async def _poll(self, ws_url, url, expression, ready, timeout):
         import aiohttp
 
         ids = iter(range(1, 1_000_000))
@@ -86,19 +96,16 @@ class Chromium:
         async with aiohttp.ClientSession() as session:
             async with session.ws_connect(ws_url, max_msg_size=0) as ws:
                 await call(ws, "Page.navigate", url=url)
-                text, deadline = "", time.monotonic() + timeout
+                value, deadline = None, time.monotonic() + timeout
                 while time.monotonic() < deadline:
                     got = await call(
-                        ws,
-                        "Runtime.evaluate",
-                        expression="document.body ? document.body.outerHTML : ''",
-                        returnByValue=True,
+                        ws, "Runtime.evaluate", expression=expression, returnByValue=True
                     )
-                    text = as_text(got.get("result", {}).get("value", ""))
-                    if ready(text):
-                        return text
+                    value = got.get("result", {}).get("value")
+                    if ready(value):
+                        return value
                     await asyncio.sleep(0.5)
-                return text
+                return value
 
     def stop(self) -> None:
         procs.stop_group(self.proc, signal.SIGTERM, grace=5.0)

@@ -270,3 +270,26 @@ def test_cma_es_trials_of_the_clipped_mean_code_are_marked(store, tmp_path):
     marked = [r for r in section.splitlines() if " clipped mean) |" in r]
     assert len(marked) == 1 and marked[0].startswith("| CMA-ES plant.force_seed=0")
     assert "| 2/2 (1 clipped mean) |" in marked[0]
+
+
+def test_one_page_plays_the_drawn_pushes_in_turn_and_a_new_run_supersedes_the_old(store):
+    from sweep.meshcat_html import commands
+
+    reader = StoreReader(store)
+    for _ in range(2):
+        out = CliRunner().invoke(cli, ["figure6", "--smoke", "--n", "2", "--store", str(store)])
+        assert out.exit_code == 0, out.output
+    (run,) = reader.runs_with_role(FIG5B["name"], "figure6")  # the earlier ones deleted
+    directory = reader.artifact_dir(run)
+    assert sorted(p.name for p in directory.glob("*.html")) == ["figure6_four_link.html"]
+    pushes = json.loads((directory / "figure6.json").read_text())["pushes"]
+    assert len(pushes) == 2 and {p["html"] for p in pushes} == {"figure6_four_link.html"}
+    (first_start, first_end), (second_start, second_end) = (p["play"] for p in pushes)
+    assert first_start == 0 and first_end < second_start < second_end
+    page = (directory / "figure6_four_link.html").read_text()
+    (animation,) = [c for c in commands(page) if c["type"] == "set_animation"]
+    fps = animation["animations"][0]["clip"]["fps"]
+    last = max(
+        k["time"] for a in animation["animations"] for t in a["clip"]["tracks"] for k in t["keys"]
+    )
+    assert last / fps == pytest.approx(second_end + 1.0)  # the second part, then its pause

@@ -1,0 +1,80 @@
+"""One Meshcat page playing several recordings in turn (``sweep.meshcat_html``), on pages
+written by Drake's own ``Meshcat.StaticHtml()``, and played by a real headless Chromium."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sweep.meshcat_html import commands, play_in_turn
+
+
+def _page(heights, path="/drake/box", fps=64.0) -> str:
+    """A real StaticHtml page: one box, recorded rising through ``heights`` (a frame each)."""
+    from pydrake.geometry import Box, Meshcat, MeshcatAnimation
+    from pydrake.math import RigidTransform
+
+    meshcat = Meshcat()
+    meshcat.SetObject(path, Box(0.1, 0.1, 0.1))
+    animation = MeshcatAnimation(frames_per_second=fps)
+    for frame, z in enumerate(heights):
+        animation.SetTransform(frame, path, RigidTransform([0.0, 0.0, z]))
+    meshcat.SetAnimation(animation)
+    return meshcat.StaticHtml()
+
+
+def _recording(page: str) -> dict:
+    (animation,) = [c for c in commands(page) if c["type"] == "set_animation"]
+    return animation
+
+
+def _track(page: str, name: str) -> list[dict]:
+    (clip,) = [a["clip"] for a in _recording(page)["animations"]]
+    return next(t for t in clip["tracks"] if t["name"] == name)["keys"]
+
+
+def test_each_recording_plays_after_the_last_one_ended_and_a_held_pause():
+    first, second = _page([0.0, 0.1, 0.2]), _page([1.0, 1.1, 1.2, 1.3, 1.4])
+    page, windows = play_in_turn([first, second], pause_s=0.5)
+    assert windows == [(0.0, 2 / 64), ((2 + 32 + 1) / 64, (2 + 32 + 1 + 4) / 64)]
+    keys = _track(page, ".position")
+    times = [k["time"] for k in keys]
+    assert times == [0, 1, 2, 34, 35, 36, 37, 38, 39, 71]  # 32 frames of pause after each
+    z = [k["value"][2] for k in keys]
+    np.testing.assert_allclose(z, [0, 0.1, 0.2, 0.2, 1.0, 1.1, 1.2, 1.3, 1.4, 1.4])
+    # the scene (the box) and everything but the recording are the first page's
+    rest = [c for c in commands(page) if c["type"] != "set_animation"]
+    assert rest == [c for c in commands(first) if c["type"] != "set_animation"]
+    assert len(page) < len(first) + len(second) / 2  # one copy of Meshcat's bundle
+
+
+def test_pages_of_different_scenes_or_rates_are_refused():
+    with pytest.raises(ValueError, match="page 1: its scene or frame rate differs"):
+        play_in_turn([_page([0.0, 1.0]), _page([0.0, 1.0], path="/drake/other")])
+    with pytest.raises(ValueError, match="page 1: its scene or frame rate differs"):
+        play_in_turn([_page([0.0, 1.0]), _page([0.0, 1.0], fps=30.0)])
+    with pytest.raises(ValueError, match="at least one page"):
+        play_in_turn([])
+
+
+def test_chromium_plays_the_joined_page_for_as_long_as_its_parts(tmp_path):
+    from tests.headless_chromium import CHROMIUM, Chromium
+
+    if CHROMIUM is None:
+        pytest.skip("needs Debian's chromium")
+    page, windows = play_in_turn([_page(np.linspace(0, 1, 65)), _page(np.linspace(1, 0, 129))])
+    path = tmp_path / "joined.html"
+    path.write_text(page)
+    browser = Chromium(tmp_path)
+    try:
+        duration = browser.evaluate(
+            path.as_uri(),
+            "(typeof viewer !== 'undefined' && viewer.animator) ? viewer.animator.duration : 0",
+            lambda v: bool(v),
+            timeout=60,
+        )
+    finally:
+        browser.stop()
+    # Meshcat's animator runs to the last key: the second part's end plus its held pause
+    assert duration == pytest.approx(windows[-1][1] + 1.0)
+    assert windows == [(0.0, 1.0), (2.015625, 4.015625)]
