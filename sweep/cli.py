@@ -238,6 +238,50 @@ def figure6(n_pushes, smoke, learner, key, tracking_uri, store):
 
 
 @cli.command()
+@click.option("--experiment", required=True, help="Experiment (config) name.")
+@click.option(
+    "--spread",
+    "spreads",
+    type=float,
+    multiple=True,
+    help="Perturbation sd in the unit box (repeatable; default 0, 0.01, 0.02, 0.05).",
+)
+@click.option("--samples", default=50, show_default=True, help="Perturbed plans per situation.")
+@click.option("--seed", default=0, show_default=True, help="Seed of the perturbations.")
+@uri_option
+@store_option
+def robustness(experiment, spreads, samples, seed, tracking_uri, store):
+    """Perturb every trial's final plans and simulate them; logged to MLflow for the report."""
+    from sweep.report_data import StoreReader
+    from sweep.robustness import SPREADS, per_line
+    from sweep.robustness import robustness as measure
+
+    if any(s < 0 for s in spreads) or samples < 1:
+        click.echo(
+            f"vip-sweep: --spread must be >= 0 and --samples >= 1, got "
+            f"{list(spreads)} and {samples}",
+            err=True,
+        )
+        sys.exit(2)
+    reader = StoreReader(store_for_reading(store, tracking_uri), tracking_uri)
+    if reader.client.get_experiment_by_name(experiment) is None:
+        click.echo(f"vip-sweep: no experiment {experiment!r} in this store", err=True)
+        sys.exit(2)
+    try:
+        summary = measure(reader, experiment, spreads or SPREADS, samples, seed)
+    except LookupError as exc:
+        click.echo(f"vip-sweep: {exc}", err=True)
+        sys.exit(2)
+    for line, by_spread in per_line(summary).items():
+        for spread, stats in by_spread.items():
+            cost = stats.get("cost", (float("nan"),))[0]
+            success = stats.get("success")
+            tail = f", success {success[0]:.2f}" if success else ""
+            click.echo(f"{line}  spread {spread}: cost {cost:.4g}{tail} ({stats['trials']} trials)")
+    click.echo(f"logged to run {summary['run']} of {experiment}")
+
+
+@cli.command()
 @click.option("--out", "out_dir", default="docs", show_default=True, help="Where it writes.")
 @click.option("--feasibility", "feasibility_dir", default=None, help="feasibility_*.json dir.")
 @click.option("--smoke", is_flag=True, help="Render the *-smoke experiments instead.")

@@ -20,6 +20,7 @@ from pathlib import Path
 from sweep import report_5a as fig5a
 from sweep import report_cannon as cannon
 from sweep import report_robots as robots
+from sweep import report_robustness as robust
 from sweep import report_single_push as single
 from sweep import report_tables as tables
 from sweep.report_data import StoreReader
@@ -45,6 +46,7 @@ def render(
         cannon.figure_3(ctx),
         cannon.target_weights(ctx),
         robots.figure_4(ctx, "4a"),
+        robust.robustness_section(ctx, "plans4a", "4a"),
         single.diagnostic(ctx, "sigma4a"),
         single.settings_4a(ctx),
         robots.figure_4(ctx, "4b"),

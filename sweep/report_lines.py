@@ -32,6 +32,7 @@ EXPERIMENTS = {
     "sigma": ("four-link-sigma", "four_link_sigma"),
     "sigma4a": ("two-link-sigma", "two_link_sigma"),
     "settings4a": ("two-link-settings", "two_link_settings"),
+    "plans4a": ("fig4a-two-link-plans", "two_link_fig4a_plans"),
 }
 PAPER_FIG3 = {"VIP-I": "0.08 m", "VIP-M": "0.26 m", "CRKR": "> VIP-M", "FD-PG": "~1e5 ep"}
 PAPER_5A = (-51.2, -62.1)  # final rewards of the I- and the M-projection

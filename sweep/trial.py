@@ -109,7 +109,9 @@ def run_trial(
             checkpoint=checkpoints.save if checkpoints is not None else None,
             resume=resume,
         )
-        policies = final_policy_means(learner, plant)
+        policies = final_policy_means(
+            learner, plant, vip.evaluation_contexts(plant, spec["n_eval"], seeds["env_seed"])
+        )
     finally:
         close = getattr(plant, "close", None)
         if close is not None:
@@ -134,14 +136,20 @@ def run_trial(
     return out
 
 
-def final_policy_means(learner, plant) -> dict | None:
-    """The learned policy's mean at each of the plant's fixed situations, if it has them.
+def final_policy_means(learner, plant, eval_contexts=None) -> dict | None:
+    """The learned policy's mean at each of the plant's fixed situations, or else at the
+    run's evaluation situations; ``kind`` says which.
 
     The 4-link plant's 16 push vectors (``plant.forces``): Figure 6 draws the learned
-    strategies for several of them (``vip-sweep figure6``), so a trial keeps them in its
-    ``curve.json``. Plants without fixed situations (Cannon, 2-link) give None.
+    strategies for several of them (``vip-sweep figure6``). Plants without fixed situations
+    (Cannon, 2-link) keep the means the final curve point evaluated, so that
+    ``vip-sweep robustness`` can perturb the plans a trial learned. A trial keeps them in
+    its ``curve.json``; None if there is neither.
     """
     forces = getattr(getattr(plant, "local", plant), "forces", None)
+    kind = "forces" if forces is not None else "evaluation"
+    if forces is None:
+        forces = eval_contexts
     if forces is None:
         return None
     forces = np.asarray(forces, dtype=float)
@@ -151,10 +159,10 @@ def final_policy_means(learner, plant) -> dict | None:
             means.append(np.clip(learner.policy(f)[0], 0.0, 1.0).tolist())
         except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
             # the curve is done and must not be lost to one failed policy computation
-            log.warning("policy at fixed push %d failed: %s: %s", i, type(exc).__name__, exc)
+            log.warning("policy at situation %d failed: %s: %s", i, type(exc).__name__, exc)
             means.append(None)
             errors[str(i)] = f"{type(exc).__name__}: {exc}"
-    return {"contexts": forces.tolist(), "means": means, "errors": errors}
+    return {"contexts": forces.tolist(), "means": means, "errors": errors, "kind": kind}
 
 
 # Learners whose curve the paper also plots as the best cost seen so far (Figure 4: "we use

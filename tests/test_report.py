@@ -335,7 +335,16 @@ def test_a_trial_keeps_its_policy_means_at_the_plants_fixed_pushes():
     means = np.asarray(result["policy_means"]["means"])
     assert result["policy_means"]["contexts"] == FixedPushes.forces.tolist()
     assert means.shape == (3, 3) and np.all((means >= 0) & (means <= 1))
-    assert "policy_means" not in run_trial({**spec, "plant": "cannon"}, trial_seeds(0, 0))
+    assert result["policy_means"]["kind"] == "forces"
+    # a plant without fixed situations keeps the means at the run's evaluation situations
+    import plants
+    import vip
+
+    cannon = run_trial({**spec, "plant": "cannon"}, trial_seeds(0, 0))["policy_means"]
+    seed = trial_seeds(0, 0)["env_seed"]
+    expected = vip.evaluation_contexts(plants.make("cannon"), 3, seed)
+    assert cannon["kind"] == "evaluation" and cannon["contexts"] == expected.tolist()
+    assert np.asarray(cannon["means"]).shape == (3, 2)
 
 
 def test_figure_6_draws_the_pushes_on_each_body_part_in_turn():
@@ -357,7 +366,7 @@ def test_a_failed_policy_at_one_push_keeps_the_others(caplog):
 
     out = final_policy_means(Learner(), FixedPushes())
     assert out["means"][1] is None and out["means"][0] == [0.5, 0.5, 0.5]
-    assert "not positive definite" in out["errors"]["1"] and "push 1 failed" in caplog.text
+    assert "not positive definite" in out["errors"]["1"] and "situation 1 failed" in caplog.text
 
 
 def test_figures_1_and_2_go_through_the_store_into_the_report(store, tmp_path):

@@ -21,7 +21,7 @@ import importlib
 
 from vip import params
 from vip.base import Learner
-from vip.experiment import LearningCurve, run_experiment
+from vip.experiment import LearningCurve, evaluation_contexts, run_experiment
 
 __version__ = "0.1.0"
 
@@ -88,5 +88,6 @@ __all__ = [
     "learner_parameters",
     "make_learner",
     "resolve_hyper",
+    "evaluation_contexts",
     "run_experiment",
 ]

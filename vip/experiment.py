@@ -45,6 +45,15 @@ class LearningCurve:
         }
 
 
+def evaluation_contexts(plant, n_eval: int, seed: int) -> np.ndarray:
+    """The ``n_eval`` evaluation situations of a run seeded ``seed``, as
+    :func:`run_experiment` draws them (Section 5: "20 randomly chosen states, fixed for
+    every evaluation"): from the second of the two streams of ``SeedSequence(seed)``, the
+    first being the training situations'."""
+    eval_rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[1])
+    return np.atleast_2d(np.asarray(plant.sample_contexts(n_eval, eval_rng), dtype=float))
+
+
 def evaluate_policy_mean(learner, plant, contexts: np.ndarray):
     """Evaluate the mean of ``pi(w | s0)`` (clipped to [0, 1]) at each of ``contexts``.
 
@@ -101,7 +110,7 @@ def run_experiment(
             f"checkpoint_every must be >= 1 and come with a checkpoint callback, got "
             f"{checkpoint_every!r}"
         )
-    train_rng, eval_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
+    train_rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[0])
     if resume is not None:
         if resume["learner"] is not learner:
             raise ValueError("resume: pass the snapshot's learner (resume['learner'])")
@@ -113,7 +122,7 @@ def run_experiment(
         train_rng.bit_generator.state = resume["train_rng"]
         eval_contexts = resume["eval_contexts"]
     elif eval_contexts is None:
-        eval_contexts = plant.sample_contexts(n_eval, eval_rng)
+        eval_contexts = evaluation_contexts(plant, n_eval, seed)
     eval_contexts = np.atleast_2d(np.asarray(eval_contexts, dtype=float))
 
     started = time.perf_counter()

@@ -1,0 +1,153 @@
+"""How robust are the plans a learner ended with? ``vip-sweep robustness``.
+
+    vip-sweep robustness --store results --experiment fig4a-two-link-single-force
+
+Figure 4a evaluates each learner's final policy mean on the one push it learned for. A
+lower cost there can belong to a plan that falls as soon as anything changes. This
+command takes every finished trial that kept its final policy means
+(:func:`sweep.trial.final_policy_means`: at the plant's fixed pushes, or else at the
+run's evaluation situations), perturbs each mean ``w`` by ``spread * eps`` with
+``eps ~ N(0, I)`` in the unit box of the parameters (clipped to [0, 1], as the policy's
+samples are), and simulates ``samples`` perturbed plans per situation. Per trial it keeps
+the mean cost and the fraction of perturbed plans that still succeed (``success``, where
+the plant reports it). Spread 0 is the unperturbed mean, the curve's final point: a
+check that the plan is the one that was evaluated.
+
+Decisions. The perturbations are common random numbers: trial ``k`` of every line draws
+the same ``eps`` (seeded by ``seed``, ``k``, the situation), so lines differ only in their
+plans. The spreads (0.01, 0.02, 0.05 of each parameter's range) are small against the
+exploration VIP-diag keeps (sigma^2 = 0.05, sd 0.22): they ask whether the plan sits in a
+basin or on a ridge, not how it fares under the policy's own noise. The result is logged
+as a ``robustness`` run of the experiment (``robustness.json``), which supersedes the
+earlier one, and ``vip-sweep report`` shows it beside the figure.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+import plants
+from sweep import tracking
+from sweep.report_data import StoreReader
+
+ROLE = "robustness"
+SPREADS = (0.0, 0.01, 0.02, 0.05)
+
+
+def plant_of_point(params: dict):
+    """The plant a sweep point ran on, from its MLflow params (``plant``, ``plant.*``)."""
+    options = {
+        k[len("plant.") :]: yaml.safe_load(v) for k, v in params.items() if k.startswith("plant.")
+    }
+    return plants.make(params["plant"], **options)
+
+
+def perturbed(plant, contexts, means, spread: float, samples: int, seed: int) -> dict:
+    """Mean cost and success fraction of ``samples`` plans ``clip(w + spread * eps)`` per
+    situation (``contexts[j]``, mean ``means[j]``; None means are skipped), pooled."""
+    costs, successes = [], []
+    for j, (context, mean) in enumerate(zip(contexts, means, strict=True)):
+        if mean is None:
+            continue
+        rng = np.random.default_rng([seed, j])
+        eps = rng.standard_normal((samples, len(mean)))
+        plans = np.clip(np.asarray(mean, dtype=float) + spread * eps, 0.0, 1.0)
+        result = plant.evaluate(np.repeat(np.atleast_2d(context), samples, axis=0), plans)
+        costs.append(np.asarray(result.cost, dtype=float))
+        if "success" in result.metrics:
+            successes.append(np.asarray(result.metrics["success"], dtype=float))
+    if not costs:
+        return {"cost": None, "success": None}
+    return {
+        "cost": float(np.mean(np.concatenate(costs))),
+        "success": float(np.mean(np.concatenate(successes))) if successes else None,
+    }
+
+
+def robustness(
+    reader: StoreReader,
+    experiment: str,
+    spreads=SPREADS,
+    samples: int = 50,
+    seed: int = 0,
+) -> dict:
+    """Every finished trial with policy means, perturbed; logged as a ``robustness`` run."""
+    from sweep.figure6 import finished_with_policy_means
+
+    lines: dict[str, list[dict]] = {}
+    plants_by_point: dict[str, object] = {}
+    names: dict[str, str] = {}
+    for run, result in finished_with_policy_means(reader, experiment):
+        parent = run.data.tags[tracking.PARENT]
+        if parent not in plants_by_point:
+            point = reader.client.get_run(parent)
+            plants_by_point[parent] = plant_of_point(point.data.params)
+            names[parent] = point.info.run_name
+        plant, policy = plants_by_point[parent], result["policy_means"]
+        trial = int(run.data.tags.get("vip.trial", -1))
+        row = {"trial": trial, "run": run.info.run_id, "spreads": {}}
+        for spread in spreads:
+            row["spreads"][str(spread)] = perturbed(
+                plant,
+                np.asarray(policy["contexts"], dtype=float),
+                policy["means"],
+                float(spread),
+                1 if spread == 0 else samples,
+                seed * 1_000_003 + trial,
+            )
+        row["final_cost"] = run.data.metrics.get("final_cost")
+        lines.setdefault(names[parent], []).append(row)
+    if not lines:
+        raise LookupError(
+            f"no finished trial of {experiment!r} kept its final policy means "
+            "(trials run before they did so have none)"
+        )
+    for rows in lines.values():
+        rows.sort(key=lambda r: r["trial"])
+    summary = {
+        "experiment": experiment,
+        "spreads": [float(s) for s in spreads],
+        "samples": samples,
+        "seed": seed,
+        "lines": lines,
+    }
+    client = reader.client
+    exp = client.get_experiment_by_name(experiment)
+    earlier = reader.runs_with_role(experiment, ROLE)
+    new = client.create_run(
+        exp.experiment_id,
+        tags={tracking.ROLE: ROLE, **tracking.provenance_tags()},
+        run_name="robustness",
+    ).info.run_id
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "robustness.json"
+        path.write_text(json.dumps(summary, indent=1))
+        client.log_artifact(new, str(path))
+    client.set_terminated(new, "FINISHED")
+    for old in earlier:  # superseded: the report reads the newest
+        client.delete_run(old.info.run_id)
+    summary["run"] = new
+    return summary
+
+
+def per_line(summary: dict) -> dict[str, dict[str, dict]]:
+    """Median and quartiles over a line's trials, per spread: ``{line: {spread: {...}}}``."""
+    out: dict[str, dict[str, dict]] = {}
+    for line, rows in summary["lines"].items():
+        out[line] = {}
+        for spread in summary["spreads"]:
+            stats = {"trials": 0}
+            for key in ("cost", "success"):
+                values = [r["spreads"][str(spread)][key] for r in rows]
+                values = [v for v in values if v is not None]
+                if values:
+                    q25, med, q75 = np.percentile(values, [25, 50, 75])
+                    stats[key] = (float(med), float(q25), float(q75))
+                    stats["trials"] = len(values)
+            out[line][str(spread)] = stats
+    return out
