@@ -205,17 +205,12 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vi
         fig.savefig(png, dpi=100)
         plt.close(fig)
         (Path(tmp) / "figure6.json").write_text(json.dumps(summary, indent=1))
-        client = reader.client
-        exp = client.get_experiment_by_name(experiment)
-        tags = {tracking.ROLE: ROLE, "vip.source_run": run.info.run_id}
-        earlier = reader.runs_with_role(experiment, ROLE)
-        new = client.create_run(
-            exp.experiment_id, tags={**tags, **tracking.provenance_tags()}, run_name="figure6"
-        ).info.run_id
-        for path in [png, Path(tmp) / "figure6.json", html]:
-            client.log_artifact(new, str(path))
-        client.set_terminated(new, "FINISHED")
-        for old in earlier:  # superseded: the report reads the newest
-            client.delete_run(old.info.run_id)
+        new = tracking.log_superseding(
+            reader.client,
+            experiment,
+            ROLE,
+            [png, Path(tmp) / "figure6.json", html],
+            {"vip.source_run": run.info.run_id},
+        )
     summary["run"] = new
     return summary

@@ -116,21 +116,10 @@ def robustness(
         "seed": seed,
         "lines": lines,
     }
-    client = reader.client
-    exp = client.get_experiment_by_name(experiment)
-    earlier = reader.runs_with_role(experiment, ROLE)
-    new = client.create_run(
-        exp.experiment_id,
-        tags={tracking.ROLE: ROLE, **tracking.provenance_tags()},
-        run_name="robustness",
-    ).info.run_id
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "robustness.json"
         path.write_text(json.dumps(summary, indent=1))
-        client.log_artifact(new, str(path))
-    client.set_terminated(new, "FINISHED")
-    for old in earlier:  # superseded: the report reads the newest
-        client.delete_run(old.info.run_id)
+        new = tracking.log_superseding(reader.client, experiment, ROLE, [path])
     summary["run"] = new
     return summary
 

@@ -181,6 +181,24 @@ def set_experiment_tag(client: MlflowClient, exp_id: str, key: str, value: str) 
         client.set_experiment_tag(exp_id, key, value)
 
 
+def log_superseding(client: MlflowClient, experiment: str, role: str, paths, tags=None) -> str:
+    """A new FINISHED run of ``role`` in ``experiment`` holding the files ``paths``; the
+    experiment's earlier runs of that role are deleted (``vip-sweep figure6`` and
+    ``robustness``: the report reads the newest, and ``vip-sweep slim`` leaves deleted
+    runs' artifacts out of the committed store). Returns the new run's id."""
+    exp = client.get_experiment_by_name(experiment)
+    earlier = search(client, [exp.experiment_id], f"tags.`{ROLE}` = '{role}'")
+    new = client.create_run(
+        exp.experiment_id, tags={ROLE: role, **(tags or {}), **provenance_tags()}, run_name=role
+    ).info.run_id
+    for path in paths:
+        client.log_artifact(new, str(path))
+    client.set_terminated(new, "FINISHED")
+    for old in earlier:
+        client.delete_run(old.info.run_id)
+    return new
+
+
 def search(client: MlflowClient, exp_ids, filter_string: str, view=ViewType.ACTIVE_ONLY):
     """All runs matching ``filter_string`` (follows pagination)."""
     runs, token = [], None
