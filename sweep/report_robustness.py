@@ -1,12 +1,13 @@
-"""The report's robustness tables (``vip-sweep robustness``), beside Figures 4a and 4b.
+"""The report's robustness table (``vip-sweep robustness``), beside Figure 4a.
 
 Figure 4a evaluates the final policy mean on the one push it learned for; this table shows
 what happens to the same plans when each parameter is moved by a little (``spread`` sd in
 its unit range). A line whose plans are cheapest unperturbed but fall when perturbed has
 found a narrow optimum; the paper's claim for the I-projection is that it is cost-averse
 and prefers wide ones (Section 3). Decision: the summary row of the figure quotes the
-success fraction at spread 0.02 (2 % of each range), the smallest spread at which, on
-Figure 4a, the lines were seen to differ; the table shows every spread measured.
+success fraction at spread 0.02 (2 % of each range), fixed before the runs behind the table
+from a one-off look at trial 0 of VIP-diag and CMA-ES, where 0.02 already separated them;
+the table shows every spread measured.
 """
 
 from __future__ import annotations
