@@ -26,20 +26,18 @@ import msgpack
 _COMMAND = re.compile(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)')
 
 
+def _decode(match: re.Match) -> dict:
+    return msgpack.unpackb(base64.b64decode(match.group(1)), raw=False, strict_map_key=False)
+
+
 def commands(html: str) -> list[dict]:
     """The scene commands embedded in a ``StaticHtml`` page, in order."""
-    return [
-        msgpack.unpackb(base64.b64decode(m.group(1)), raw=False, strict_map_key=False)
-        for m in _COMMAND.finditer(html)
-    ]
+    return [_decode(m) for m in _COMMAND.finditer(html)]
 
 
 def _animation(html: str, name: str) -> tuple[re.Match, dict]:
     found = [
-        (m, msg)
-        for m in _COMMAND.finditer(html)
-        if (msg := msgpack.unpackb(base64.b64decode(m.group(1)), raw=False))["type"]
-        == "set_animation"
+        (m, msg) for m in _COMMAND.finditer(html) if (msg := _decode(m))["type"] == "set_animation"
     ]
     if len(found) != 1:
         raise ValueError(f"{name}: expected one Meshcat recording, found {len(found)}")
