@@ -269,7 +269,7 @@ def robustness(experiment, spreads, samples, seed, tracking_uri, store):
         sys.exit(2)
     try:
         summary = measure(reader, experiment, spreads or SPREADS, samples, seed)
-    except LookupError as exc:
+    except (LookupError, ValueError) as exc:
         click.echo(f"vip-sweep: {exc}", err=True)
         sys.exit(2)
     for line, by_spread in per_line(summary).items():

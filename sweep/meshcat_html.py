@@ -9,11 +9,13 @@ page per push stored the bundle four times: 9 of the committed store's 47 MB.
 
 :func:`play_in_turn` keeps the first page's scene and bundle and replaces its recording
 by all of them in turn, each shifted to start after the previous one ended plus a pause
-that holds its last pose. Decision: the pages must show the same scene (same paths, same
-``fps``), which is what ``sweep.figure6`` gives it (the same plant, one page per push);
-anything else raises ``ValueError`` rather than playing a wrong picture. MLflow's artifact
-view shows HTML in a sandboxed frame, so the page must stay self-contained: a shared
-script file would not load there.
+that holds its last pose. Decision: the pages must show the same scene (the same objects,
+the same animated paths and tracks, the same ``fps``), which is what ``sweep.figure6``
+gives it (the same plant, one page per push); anything else raises ``ValueError`` rather
+than playing a wrong picture. Only the first page's static commands are kept (the
+others' differ only in the poses they were left at, which the recording overrides).
+MLflow's artifact view shows HTML in a sandboxed frame, so the page must stay
+self-contained: a shared script file would not load there.
 """
 
 from __future__ import annotations
@@ -49,6 +51,10 @@ def _last_frame(animation: dict) -> float:
     return max((k["time"] for t in tracks for k in t["keys"]), default=0)
 
 
+def _objects(html: str) -> set[str]:
+    return {c["path"] for c in commands(html) if c["type"] == "set_object"}
+
+
 def _keys(anim: dict) -> dict[tuple[str, str], list[dict]]:
     return {
         (a["path"], t["name"]): t["keys"] for a in anim["animations"] for t in a["clip"]["tracks"]
@@ -68,17 +74,22 @@ def play_in_turn(pages: list[str], pause_s: float = 1.0) -> tuple[str, list[tupl
         raise ValueError(f"page 0: tracks at several frame rates {sorted(rates)}")
     fps = rates.pop() if rates else 30.0
     joined = {key: [] for key in _keys(merged)}
+    objects = _objects(pages[0])
     hold = round(pause_s * fps)  # whole frames, as Meshcat's own keys
     windows, offset = [], 0
     for index, page in enumerate(pages):
         _, anim = _animation(page, f"page {index}")
         keys = _keys(anim)
-        if set(keys) != set(joined) or {a["clip"]["fps"] for a in anim["animations"]} - {fps}:
+        same_objects = index == 0 or _objects(page) == objects
+        rate = {a["clip"]["fps"] for a in anim["animations"]} - {fps}
+        if set(keys) != set(joined) or rate or not same_objects:
             raise ValueError(f"page {index}: its scene or frame rate differs from page 0's")
         end = _last_frame(anim)
         for key, track in keys.items():
             shifted = [{**k, "time": k["time"] + offset} for k in track]
-            if shifted:  # hold the last pose through the pause
+            if shifted and shifted[0]["time"] > offset:  # no blend from the previous part
+                shifted.insert(0, {**shifted[0], "time": offset})
+            if shifted and hold:  # hold the last pose through the pause
                 shifted.append({**shifted[-1], "time": offset + end + hold})
             joined[key] += shifted
         windows.append((offset / fps, (offset + end) / fps))

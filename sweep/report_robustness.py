@@ -56,6 +56,14 @@ def robustness_section(ctx: Context, key: str, figure: str) -> str:
         )
     stats = per_line(summary)
     spreads = [str(s) for s in summary["spreads"]]
+    rows_all = [r for rows in summary["lines"].values() for r in rows]
+    same = [
+        r
+        for r in rows_all
+        if r["final_cost"] is not None
+        and r["spreads"].get("0.0", {}).get("cost") is not None
+        and abs(r["spreads"]["0.0"]["cost"] - r["final_cost"]) <= 1e-9 * abs(r["final_cost"])
+    ]
     rows = []
     for name, by_spread in stats.items():
         n = max(s["trials"] for s in by_spread.values())
@@ -81,6 +89,8 @@ def robustness_section(ctx: Context, key: str, figure: str) -> str:
         f"the unit box of the parameters: {summary['samples']} perturbed plans per "
         "situation, the same eps for trial k of every line (sd 0: the plan itself, the "
         "curve's final point). Cell: the mean cost over the perturbed plans, median [25-75 %] "
-        "over trials; up: the fraction of perturbed plans still balanced at the end.\n\n"
+        "over trials; up: the fraction of perturbed plans still balanced at the end. The "
+        f"plan itself (sd 0) costs what the trial's last evaluation recorded in {len(same)} "
+        f"of the {len(rows_all)} trials.\n\n"
         + table(["line", "trials"] + [f"sd {s}" for s in spreads], rows)
     )

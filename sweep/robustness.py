@@ -14,8 +14,10 @@ the plant reports it). Spread 0 is the unperturbed mean, the curve's final point
 check that the plan is the one that was evaluated.
 
 Decisions. The perturbations are common random numbers: trial ``k`` of every line draws
-the same ``eps`` (seeded by ``seed``, ``k``, the situation), so lines differ only in their
-plans. The spreads (0.01, 0.02, 0.05 of each parameter's range) are small against the
+the same ``eps`` (:func:`perturbations`: ``SeedSequence(seed, spawn_key=(k, j))`` for the
+situation at index ``j``; every spread scales the same draw), so lines differ only in
+their plans. A line with two finished trials of one index is refused: the pairing would be
+ambiguous. The spreads (0.01, 0.02, 0.05 of each parameter's range) are small against the
 exploration VIP-diag keeps (sigma^2 = 0.05, sd 0.22): they ask whether the plan sits in a
 basin or on a ridge, not how it fares under the policy's own noise. The result is logged
 as a ``robustness`` run of the experiment (``robustness.json``), which supersedes the
@@ -47,15 +49,21 @@ def plant_of_point(params: dict):
     return plants.make(params["plant"], **options)
 
 
-def perturbed(plant, contexts, means, spread: float, samples: int, seed: int) -> dict:
+def perturbations(seed: int, trial: int, situation: int, samples: int, dim: int) -> np.ndarray:
+    """The ``eps ~ N(0, I)`` of trial ``trial`` at situation ``situation``: the same for
+    every line (it depends on nothing else)."""
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(trial, situation)))
+    return rng.standard_normal((samples, dim))
+
+
+def perturbed(plant, contexts, means, spread: float, samples: int, seed: int, trial: int = 0):
     """Mean cost and success fraction of ``samples`` plans ``clip(w + spread * eps)`` per
     situation (``contexts[j]``, mean ``means[j]``; None means are skipped), pooled."""
     costs, successes = [], []
     for j, (context, mean) in enumerate(zip(contexts, means, strict=True)):
         if mean is None:
             continue
-        rng = np.random.default_rng([seed, j])
-        eps = rng.standard_normal((samples, len(mean)))
+        eps = perturbations(seed, trial, j, samples, len(mean))
         plans = np.clip(np.asarray(mean, dtype=float) + spread * eps, 0.0, 1.0)
         result = plant.evaluate(np.repeat(np.atleast_2d(context), samples, axis=0), plans)
         costs.append(np.asarray(result.cost, dtype=float))
@@ -79,6 +87,9 @@ def robustness(
     """Every finished trial with policy means, perturbed; logged as a ``robustness`` run."""
     from sweep.figure6 import finished_with_policy_means
 
+    spreads = [float(s) for s in spreads]
+    if not spreads or min(spreads) < 0 or samples < 1:
+        raise ValueError(f"spreads must be >= 0 (got {spreads}) and samples >= 1 (got {samples})")
     lines: dict[str, list[dict]] = {}
     plants_by_point: dict[str, object] = {}
     names: dict[str, str] = {}
@@ -89,19 +100,27 @@ def robustness(
             plants_by_point[parent] = plant_of_point(point.data.params)
             names[parent] = point.info.run_name
         plant, policy = plants_by_point[parent], result["policy_means"]
-        trial = int(run.data.tags.get("vip.trial", -1))
+        if "vip.trial" not in run.data.tags:
+            continue  # no index, no partner in the other lines
+        trial = int(run.data.tags["vip.trial"])
         row = {"trial": trial, "run": run.info.run_id, "spreads": {}}
         for spread in spreads:
             row["spreads"][str(spread)] = perturbed(
                 plant,
                 np.asarray(policy["contexts"], dtype=float),
                 policy["means"],
-                float(spread),
+                spread,
                 1 if spread == 0 else samples,
-                seed * 1_000_003 + trial,
+                seed,
+                trial,
             )
         row["final_cost"] = run.data.metrics.get("final_cost")
-        lines.setdefault(names[parent], []).append(row)
+        rows = lines.setdefault(names[parent], [])
+        if any(r["trial"] == trial for r in rows):
+            raise ValueError(
+                f"{experiment}: line {names[parent]!r} has two finished trials {trial}"
+            )
+        rows.append(row)
     if not lines:
         raise LookupError(
             f"no finished trial of {experiment!r} kept its final policy means "
@@ -130,13 +149,12 @@ def per_line(summary: dict) -> dict[str, dict[str, dict]]:
     for line, rows in summary["lines"].items():
         out[line] = {}
         for spread in summary["spreads"]:
-            stats = {"trials": 0}
+            cells = [r["spreads"][str(spread)] for r in rows]
+            stats = {"trials": sum(c["cost"] is not None for c in cells)}
             for key in ("cost", "success"):
-                values = [r["spreads"][str(spread)][key] for r in rows]
-                values = [v for v in values if v is not None]
+                values = [c[key] for c in cells if c[key] is not None]
                 if values:
                     q25, med, q75 = np.percentile(values, [25, 50, 75])
                     stats[key] = (float(med), float(q25), float(q75))
-                    stats["trials"] = len(values)
             out[line][str(spread)] = stats
     return out

@@ -8,9 +8,11 @@ wherever the repository is cloned.
   ``run`` reads to resume), its final values stay in the database (``compare``), and the
   sweep points keep their median / quartile curves. The histories are most of the
   database: about 270 bytes a row, 150,000 rows for every figure at the paper's budget.
-  Its PNG artifacts (a learning curve per sweep point, 6 of the store's 47 MB) are
-  rewritten as 256-colour palette PNGs (:func:`repack_png`): line plots on white use far
-  fewer colours, and the file is about a third (measured: 52 kB to 21 kB).
+  The sweep points' ``learning_curve.png`` (6 of the store's 47 MB) are rewritten as
+  256-colour palette PNGs (:func:`repack_png`): line plots on white use far fewer colours,
+  and the file is about a third (measured: 52 kB to 21 kB). Decision: only those; the
+  density images of Figures 1 and 2 and Figure 6's panels keep every colour (a palette
+  would band a colour map), and they are few.
 - ``relocate(store)``: MLflow records absolute artifact URIs; this rewrites the ones of
   runs and experiments to ``store/mlruns`` where the store is now, so that a later
   ``vip-sweep run --store`` extends the moved store in place (``report`` does not need it:
@@ -32,15 +34,21 @@ KEEP = ("seconds", "cpu_seconds")  # one-off trial metrics, logged at step 0
 
 
 def repack_png(path: Path) -> int:
-    """Rewrite the PNG ``path`` with a palette of 256 colours (alpha kept) if that is
-    smaller; returns the bytes saved. Pillow comes with matplotlib."""
+    """Rewrite the opaque PNG ``path`` with a palette of 256 colours (median cut) if that is
+    smaller; returns the bytes saved. An image with transparency is left as it is. Pillow
+    comes with matplotlib. (Measured on a learning curve: 40 kB to 15 kB, the mean pixel
+    off by 0.006 of 255, none by more than 3; Pillow's octree, the only method for RGBA,
+    moved the white background and every pixel by 1.2 on average.)"""
     import io
 
+    import numpy as np
     from PIL import Image
 
     with Image.open(path) as image:
+        if "A" in image.getbands() and np.asarray(image.getchannel("A")).min() < 255:
+            return 0
         buffer = io.BytesIO()
-        image.convert("RGBA").quantize(256, method=Image.Quantize.FASTOCTREE).save(
+        image.convert("RGB").quantize(256, method=Image.Quantize.MEDIANCUT).save(
             buffer, "PNG", optimize=True
         )
     saved = path.stat().st_size - buffer.tell()
@@ -121,7 +129,7 @@ def slim(src, dst) -> dict:
     con.execute("VACUUM")
     con.close()
     relocate(dst)
-    repacked = sum(repack_png(p) for p in sorted((dst / "mlruns").rglob("*.png")))
+    repacked = sum(repack_png(p) for p in sorted((dst / "mlruns").rglob("learning_curve.png")))
     return {
         "rows_deleted": deleted,
         "artifact_dirs_dropped": dropped,

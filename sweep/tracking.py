@@ -191,8 +191,12 @@ def log_superseding(client: MlflowClient, experiment: str, role: str, paths, tag
     new = client.create_run(
         exp.experiment_id, tags={ROLE: role, **(tags or {}), **provenance_tags()}, run_name=role
     ).info.run_id
-    for path in paths:
-        client.log_artifact(new, str(path))
+    try:
+        for path in paths:
+            client.log_artifact(new, str(path))
+    except Exception:
+        client.set_terminated(new, "FAILED")  # the earlier runs stay
+        raise
     client.set_terminated(new, "FINISHED")
     for old in earlier:
         client.delete_run(old.info.run_id)

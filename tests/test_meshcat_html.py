@@ -9,15 +9,18 @@ import pytest
 from sweep.meshcat_html import commands, play_in_turn
 
 
-def _page(heights, path="/drake/box", fps=64.0) -> str:
-    """A real StaticHtml page: one box, recorded rising through ``heights`` (a frame each)."""
+def _page(heights, path="/drake/box", fps=64.0, first=0, extra=None) -> str:
+    """A real StaticHtml page: one box, recorded rising through ``heights`` (a frame each,
+    from frame ``first``); ``extra``: the path of a second, static box."""
     from pydrake.geometry import Box, Meshcat, MeshcatAnimation
     from pydrake.math import RigidTransform
 
     meshcat = Meshcat()
     meshcat.SetObject(path, Box(0.1, 0.1, 0.1))
+    if extra is not None:
+        meshcat.SetObject(extra, Box(0.1, 0.1, 0.1))
     animation = MeshcatAnimation(frames_per_second=fps)
-    for frame, z in enumerate(heights):
+    for frame, z in enumerate(heights, start=first):
         animation.SetTransform(frame, path, RigidTransform([0.0, 0.0, z]))
     meshcat.SetAnimation(animation)
     return meshcat.StaticHtml()
@@ -48,11 +51,21 @@ def test_each_recording_plays_after_the_last_one_ended_and_a_held_pause():
     assert len(page) < len(first) + len(second) / 2  # one copy of Meshcat's bundle
 
 
+def test_a_part_whose_recording_starts_late_holds_its_first_pose_from_its_start():
+    page, windows = play_in_turn([_page([0.0, 0.1]), _page([1.0, 1.1], first=3)], pause_s=0.0)
+    keys = _track(page, ".position")
+    # part 2 starts at frame 2 and holds z = 1.0 until its first key, no blend from 0.1
+    assert [(k["time"], k["value"][2]) for k in keys][2:4] == [(2, 1.0), (5, 1.0)]
+    assert windows[1] == (2 / 64, (2 + 4) / 64)
+
+
 def test_pages_of_different_scenes_or_rates_are_refused():
     with pytest.raises(ValueError, match="page 1: its scene or frame rate differs"):
         play_in_turn([_page([0.0, 1.0]), _page([0.0, 1.0], path="/drake/other")])
     with pytest.raises(ValueError, match="page 1: its scene or frame rate differs"):
         play_in_turn([_page([0.0, 1.0]), _page([0.0, 1.0], fps=30.0)])
+    with pytest.raises(ValueError, match="page 1: its scene or frame rate differs"):
+        play_in_turn([_page([0.0, 1.0]), _page([0.0, 1.0], extra="/drake/static")])
     with pytest.raises(ValueError, match="at least one page"):
         play_in_turn([])
 

@@ -287,16 +287,19 @@ def test_a_slim_copy_renders_the_same_report_and_points_at_itself(store, tmp_pat
     assert reader.client.get_metric_history(runs[0].info.run_id, "cost") == []  # dropped ...
     assert "final_cost" in runs[0].data.metrics  # ... but the final values stay
     assert render(tmp_path / "results", tmp_path / "b", smoke=True).read_text() == before
-    # the curves' PNGs are palette images now, smaller, and the same picture
-    pngs = sorted((tmp_path / "results").glob("mlruns/*/*/artifacts/*.png"))
-    assert pngs and sizes["png_bytes_saved"] > 0
+    # the points' curves are palette images now, a third of the size, and the same picture
+    pngs = sorted((tmp_path / "results").glob("mlruns/*/*/artifacts/learning_curve.png"))
+    assert pngs
+    before_bytes = sum((source / p.relative_to(tmp_path / "results")).stat().st_size for p in pngs)
+    assert sizes["png_bytes_saved"] > before_bytes / 2
     for png in pngs:
         original = source / png.relative_to(tmp_path / "results")
-        assert png.stat().st_size <= original.stat().st_size
         with Image.open(png) as small, Image.open(original) as big:
+            assert small.mode == "P"
             a = np.asarray(small.convert("RGB"), dtype=float)
             b = np.asarray(big.convert("RGB"), dtype=float)
-        assert a.shape == b.shape and np.abs(a - b).mean() < 2.0  # of 255
+        diff = np.abs(a - b)
+        assert a.shape == b.shape and diff.mean() < 0.1 and diff.max() <= 16
     with pytest.raises(FileExistsError):
         slim(store, tmp_path / "results")
 

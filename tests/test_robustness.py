@@ -11,6 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from plants import EvaluationResult
+from sweep import tracking
 from sweep.cli import cli
 from sweep.report import render
 from sweep.report_data import StoreReader
@@ -67,6 +68,19 @@ def test_lines_are_perturbed_alike_and_a_wider_spread_falls_more():
     assert clipped["cost"] <= 3 * 0.25  # plans stay in the unit box
 
 
+def test_each_trial_and_situation_draws_its_own_perturbations():
+    from sweep.robustness import perturbations
+
+    base = perturbations(0, 3, 1, 50, 4)
+    np.testing.assert_array_equal(base, perturbations(0, 3, 1, 50, 4))
+    for other in (
+        perturbations(0, 4, 1, 50, 4),
+        perturbations(0, 3, 2, 50, 4),
+        perturbations(1, 3, 1, 50, 4),
+    ):
+        assert np.abs(base - other).max() > 0.1
+
+
 @pytest.fixture(scope="module")
 def store(ray_cluster, tmp_path_factory):
     return write_store(ray_cluster, tmp_path_factory.mktemp("store4a"), (FIG4A, PLANS))
@@ -100,9 +114,56 @@ def test_robustness_is_logged_and_the_report_shows_it(store, tmp_path):
             assert r["spreads"]["0.0"]["cost"] == pytest.approx(r["final_cost"], rel=1e-9)
     stats = per_line(summary)
     assert stats["CMA-ES"]["0.02"]["trials"] == 2
+    # the perturbations are common random numbers: trial k of both lines, the same eps
+    from sweep.figure6 import finished_with_policy_means
+    from sweep.robustness import plant_of_point
+
+    class Recording:
+        def __init__(self, plant):
+            self.plant, self.plans = plant, []
+
+        def evaluate(self, contexts, params):
+            self.plans.append(params.copy())
+            return self.plant.evaluate(contexts, params)
+
+    by_line = {}
+    for trial_run, result in finished_with_policy_means(reader, PLANS["name"]):
+        point = reader.client.get_run(trial_run.data.tags[tracking.PARENT])
+        plant = Recording(plant_of_point(point.data.params))
+        k = int(trial_run.data.tags["vip.trial"])
+        perturbed(
+            plant,
+            result["policy_means"]["contexts"],
+            result["policy_means"]["means"],
+            0.02,
+            4,
+            0,
+            k,
+        )
+        mean = np.asarray(result["policy_means"]["means"][0])
+        by_line.setdefault(k, []).append((plant.plans[0], mean))
+        logged = next(r for r in summary["lines"][point.info.run_name] if r["trial"] == k)
+        assert (
+            perturbed(
+                plant,
+                result["policy_means"]["contexts"],
+                result["policy_means"]["means"],
+                0.02,
+                4,
+                0,
+                k,
+            )
+            == logged["spreads"]["0.02"]
+        )
+    assert sorted(by_line) == [0, 1]
+    for (plans_a, mean_a), (plans_b, mean_b) in by_line.values():
+        inside = (plans_a > 0) & (plans_a < 1) & (plans_b > 0) & (plans_b < 1)  # unclipped
+        assert inside.mean() > 0.5
+        np.testing.assert_allclose((plans_a - mean_a)[inside], (plans_b - mean_b)[inside])
     md = render(store, tmp_path / "docs", smoke=True).read_text()
     assert "## Figure 4a's plans, perturbed (ours, `configs/two_link_fig4a_plans_smoke" in md
     assert "| VIP-diag | 2 | " in md and "| CMA-ES | 2 | " in md
+    assert "costs what the trial's last evaluation recorded in 4 of the 4 trials" in md
     table = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
     (row,) = [r for r in table if r["figure"] == "4a"]  # the note goes on Figure 4a's row
     up = {name: s["0.02"]["success"][0] for name, s in stats.items()}
