@@ -96,8 +96,9 @@ INTRO = {
         "A second diagnostic beside Figure 4a: its VIP-full on the grid n_act (the "
         "effective number of samples of the weighting, Section 4.3) x N (the history "
         "window), all else equal (n_act 5, N 1000 is Figure 4a's VIP-full, the same seeds). "
-        "On the Cannon (the sweep below) these two, not P_z, were the settings VIP is "
-        "sensitive to; if one of them brings VIP-full below CMA-ES's mean, Figure 4a's "
+        "On the Cannon (the sweep below) N is the setting VIP-I is most sensitive to, "
+        "n_act and P_z hardly matter; if one of them brings VIP-full below CMA-ES's mean, "
+        "Figure 4a's "
         "ordering comes from a setting the paper does not give for this task.",
     ),
 }
