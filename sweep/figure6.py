@@ -87,13 +87,12 @@ def pick_pushes(contexts: np.ndarray, n: int) -> list[int]:
     return picks[:n]
 
 
-def _plant(point_params: dict):
+def plant_of_point(params: dict):
+    """The plant a sweep point ran on, from its MLflow params (``plant``, ``plant.*``)."""
     options = {
-        k[len("plant.") :]: yaml.safe_load(v)
-        for k, v in point_params.items()
-        if k.startswith("plant.")
+        k[len("plant.") :]: yaml.safe_load(v) for k, v in params.items() if k.startswith("plant.")
     }
-    return plants.make("four_link", **options)
+    return plants.make(params["plant"], **options)
 
 
 def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[dict]]:
@@ -114,7 +113,7 @@ def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[
         parent_id = run.data.tags[tracking.PARENT]
         if parent_id not in plants_by_parent:
             parent = reader.client.get_run(parent_id)
-            plants_by_parent[parent_id] = (parent.info.run_name, _plant(parent.data.params))
+            plants_by_parent[parent_id] = (parent.info.run_name, plant_of_point(parent.data.params))
         label, plant = plants_by_parent[parent_id]
         contexts = np.asarray(policy["contexts"], dtype=float)
         usable = [i for i, m in enumerate(policy["means"]) if m is not None]
@@ -148,7 +147,7 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vi
 
     run, result = pick_trial(reader, experiment, learner)
     parent = reader.client.get_run(run.data.tags[tracking.PARENT])
-    plant = _plant(parent.data.params)
+    plant = plant_of_point(parent.data.params)
     contexts = np.asarray(result["policy_means"]["contexts"], dtype=float)
     usable = [i for i, m in enumerate(result["policy_means"]["means"]) if m is not None]
     if not usable:

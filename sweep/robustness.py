@@ -31,22 +31,13 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-import plants
 from sweep import tracking
+from sweep.figure6 import finished_with_policy_means, plant_of_point
 from sweep.report_data import StoreReader
 
 ROLE = "robustness"
 SPREADS = (0.0, 0.01, 0.02, 0.05)
-
-
-def plant_of_point(params: dict):
-    """The plant a sweep point ran on, from its MLflow params (``plant``, ``plant.*``)."""
-    options = {
-        k[len("plant.") :]: yaml.safe_load(v) for k, v in params.items() if k.startswith("plant.")
-    }
-    return plants.make(params["plant"], **options)
 
 
 def perturbations(seed: int, trial: int, situation: int, samples: int, dim: int) -> np.ndarray:
@@ -85,8 +76,6 @@ def robustness(
     seed: int = 0,
 ) -> dict:
     """Every finished trial with policy means, perturbed; logged as a ``robustness`` run."""
-    from sweep.figure6 import finished_with_policy_means
-
     spreads = [float(s) for s in spreads]
     if not spreads or min(spreads) < 0 or samples < 1:
         raise ValueError(f"spreads must be >= 0 (got {spreads}) and samples >= 1 (got {samples})")
@@ -94,14 +83,14 @@ def robustness(
     plants_by_point: dict[str, object] = {}
     names: dict[str, str] = {}
     for run, result in finished_with_policy_means(reader, experiment):
+        if "vip.trial" not in run.data.tags:
+            continue  # no index, no partner in the other lines
         parent = run.data.tags[tracking.PARENT]
         if parent not in plants_by_point:
             point = reader.client.get_run(parent)
             plants_by_point[parent] = plant_of_point(point.data.params)
             names[parent] = point.info.run_name
         plant, policy = plants_by_point[parent], result["policy_means"]
-        if "vip.trial" not in run.data.tags:
-            continue  # no index, no partner in the other lines
         trial = int(run.data.tags["vip.trial"])
         row = {"trial": trial, "run": run.info.run_id, "spreads": {}}
         for spread in spreads:
@@ -130,7 +119,7 @@ def robustness(
         rows.sort(key=lambda r: r["trial"])
     summary = {
         "experiment": experiment,
-        "spreads": [float(s) for s in spreads],
+        "spreads": spreads,
         "samples": samples,
         "seed": seed,
         "lines": lines,

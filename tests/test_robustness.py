@@ -115,8 +115,7 @@ def test_robustness_is_logged_and_the_report_shows_it(store, tmp_path):
     stats = per_line(summary)
     assert stats["CMA-ES"]["0.02"]["trials"] == 2
     # the perturbations are common random numbers: trial k of both lines, the same eps
-    from sweep.figure6 import finished_with_policy_means
-    from sweep.robustness import plant_of_point
+    from sweep.figure6 import finished_with_policy_means, plant_of_point
 
     class Recording:
         def __init__(self, plant):
