@@ -9,6 +9,13 @@
 # spreads, and the peers beside it at the same spread (C-REPS initial_var 0.002, C-CMA-ES
 # sigma0 = sqrt(0.002) = 0.0447) as well as at their defaults: each spread is compared
 # with the same spread.
+# "one policy a batch" (ours, a reading of Section 5.1: "for performance reasons, we always
+# create 30 samples from the currently estimated policy"): each batch of 30 is one situation
+# (budget.situations_per_batch 1, vip.run_experiment), so VIP computes one policy a batch and
+# samples it 30 times, where the lines above draw 30 situations and compute 30 policies. The
+# first such line differs from "VIP-I sigma2 0.002" in that alone; the N lines then raise the
+# history window (the paper: "between 100 and 10000"; with 16 directions N = 1000 keeps
+# about 60 samples of each), which the 30-fold cheaper batch makes affordable.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -30,3 +37,15 @@ variants:
   VIP-I sigma2 0.002: {projection: I, hyper: {init_action_var: 0.002}}
   C-REPS var 0.002: {learner: creps, hyper: {initial_var: 0.002}}
   C-CMA-ES sigma0 0.0447: {learner: ccmaes, hyper: {sigma0: 0.0447}}
+  VIP-I sigma2 0.002 one policy a batch:
+    projection: I
+    hyper: {init_action_var: 0.002}
+    sweep: {budget.situations_per_batch: [1]}
+  VIP-I sigma2 0.002 one policy a batch N 3000:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000}
+    sweep: {budget.situations_per_batch: [1]}
+  VIP-I sigma2 0.002 one policy a batch N 10000:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 10000}
+    sweep: {budget.situations_per_batch: [1]}

@@ -15,3 +15,4 @@ variants:
   VIP-I: {projection: I}
   C-REPS: {learner: creps}
   C-CMA-ES: {learner: ccmaes}
+  VIP-I one policy a batch: {projection: I, sweep: {budget.situations_per_batch: [1]}}

@@ -16,13 +16,18 @@ from sweep.schema import Point, digest
 
 
 def _signature(point: Point) -> str:
+    # as many situations as episodes a batch is the per-episode draw (vip.batch_situations)
+    situations = point.situations_per_batch
+    budget = [point.episodes, point.batch_size]
+    if situations is not None and situations < point.batch_size:
+        budget.append(situations)
     return digest(
         {
             "learner": point.learner,
             "hyper": vip.effective_hyper(point.learner, point.hyper, point.episodes),
             "plant": point.plant,
             "plant_options": {**plants.defaults(point.plant), **point.plant_options},
-            "budget": [point.episodes, point.batch_size],
+            "budget": budget,
             "evaluation": [point.eval_every, point.n_eval],
         }
     )

@@ -74,6 +74,9 @@ def validate(raw: dict, path="<config>", dry_run: bool = True) -> Config:
         raise ConfigError(path, "budget.episodes", None, "required: the episodes per trial")
     episodes = check_int(path, "budget.episodes", budget["episodes"], 1)
     batch_size = check_int(path, "budget.batch_size", budget.get("batch_size", 1), 1)
+    situations = budget.get("situations_per_batch")
+    if situations is not None:
+        situations = check_int(path, "budget.situations_per_batch", situations, 1)
     checkpoint_every = budget.get("checkpoint_every")
     if checkpoint_every is not None:
         checkpoint_every = check_int(path, "budget.checkpoint_every", checkpoint_every, 1)
@@ -137,7 +140,11 @@ def validate(raw: dict, path="<config>", dry_run: bool = True) -> Config:
                     ),
                     hyper=dict(v_hyper),
                     plant_options=dict(v_options),
-                    budget={"episodes": episodes, "batch_size": batch_size},
+                    budget={
+                        "episodes": episodes,
+                        "batch_size": batch_size,
+                        "situations_per_batch": situations,
+                    },
                     assignment=assignment,
                     **common,
                 )
@@ -235,8 +242,15 @@ def _make_point(
             if sub not in SWEEP_BUDGET_KEYS:
                 raise ConfigError(path, key, value, f"sweepable: {sorted(SWEEP_BUDGET_KEYS)}")
             budget[sub] = check_int(path, key, value, 1)
+            skeys[sub] = key
         else:
             hyper[skey] = value
+    situations = budget["situations_per_batch"]
+    if situations is not None and situations > budget["batch_size"]:
+        key = skeys.get("situations_per_batch", "budget.situations_per_batch")
+        raise ConfigError(
+            path, key, situations, f"must be <= budget.batch_size ({budget['batch_size']})"
+        )
     if learner_name is None and projection is None:
         raise ConfigError(path, "learner.name", None, "required: which learner to run")
     name_key = skeys.get("learner") or (f"{vkey}.learner" if vkey != "learner" else "learner")
@@ -251,7 +265,12 @@ def _make_point(
             raise ConfigError(path, f"sweep.{short}", exc.value, exc.reason) from None
         raise
     parts = [label] if label else [learner]
-    parts += [f"{k}={v}" for k, v in assignment.items() if k not in ("projection", "learner")]
+    # budget keys without their prefix (plant. keeps its own: a label names its options)
+    parts += [
+        f"{k.removeprefix('budget.')}={v}"
+        for k, v in assignment.items()
+        if k not in ("projection", "learner")
+    ]
     return Point(
         label=" ".join(parts),
         variant=label,
@@ -265,6 +284,7 @@ def _make_point(
         batch_size=budget["batch_size"],
         eval_every=eval_every,
         n_eval=n_eval,
+        situations_per_batch=situations,
     )
 
 

@@ -142,6 +142,9 @@ def line(name: str, points, series: str) -> Line | None:
     finals = np.percentile(stack[:, -1], [50, 25, 75])
     p0 = points[0]
     budget = f"{p0.param('episodes')} ep x {p0.param('batch_size')}"
+    situations = p0.param("situations_per_batch")
+    if situations is not None:  # a batch of repeated situations (vip.run_experiment)
+        budget += f" ({situations} situation{'' if str(situations) == '1' else 's'} a batch)"
     seconds = float(np.median([s for p in points for s in p.seconds] or [np.nan]))
     commits = list(dict.fromkeys(c for p in points for c in p.commits))
     return Line(

@@ -51,8 +51,9 @@ TOP_KEYS = {
 PLANT_KEYS = {"name", "options", "actors"}
 LEARNER_KEYS = {"name", "projection", "hyper"}
 VARIANT_KEYS = {"learner", "projection", "hyper", "plant", "sweep"}
-BUDGET_KEYS = {"episodes", "batch_size", "checkpoint_every"}
-SWEEP_BUDGET_KEYS = {"episodes", "batch_size"}  # checkpoint_every is per config, not swept
+BUDGET_KEYS = {"episodes", "batch_size", "situations_per_batch", "checkpoint_every"}
+# checkpoint_every is per config, not swept
+SWEEP_BUDGET_KEYS = {"episodes", "batch_size", "situations_per_batch"}
 EVAL_KEYS = {"every", "n_eval"}
 RAY_KEYS = {"max_retries", "trial_cpus"}
 OUTPUT_KEYS = {"plot", "table"}
@@ -75,10 +76,16 @@ class Point:
     batch_size: int
     eval_every: int
     n_eval: int
+    # distinct situations per batch (vip.run_experiment); None: one per episode
+    situations_per_batch: int | None = None
 
     def spec(self) -> dict:
-        """What a trial is run from (apart from its seed), as plain data."""
-        return {
+        """What a trial is run from (apart from its seed), as plain data.
+
+        ``situations_per_batch`` enters only where it is set, so the points (and keys) of
+        every config written before it stay what they were.
+        """
+        out = {
             "learner": self.learner,
             "hyper": self.hyper,
             "plant": self.plant,
@@ -88,6 +95,9 @@ class Point:
             "eval_every": self.eval_every,
             "n_eval": self.n_eval,
         }
+        if self.situations_per_batch is not None:
+            out["situations_per_batch"] = self.situations_per_batch
+        return out
 
     def resolved(self) -> dict:
         """:meth:`spec` with every learner and plant default filled in."""

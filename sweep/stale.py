@@ -27,7 +27,16 @@ MODES = ("refuse", "reuse", "rerun")
 REUSED = "vip.stale_reused"
 THEN = "; then "  # joins the entries of a trial reused more than once, oldest first
 # what makes another point, not a stale copy of this one
-STRUCTURE = ("learner", "plant", "episodes", "batch_size", "eval_every", "n_eval", "seed")
+STRUCTURE = (
+    "learner",
+    "plant",
+    "episodes",
+    "batch_size",
+    "situations_per_batch",  # absent (one situation an episode) in stores before it
+    "eval_every",
+    "n_eval",
+    "seed",
+)
 
 
 class StaleError(ValueError):
@@ -78,7 +87,7 @@ def _stale_runs(config, point, parents, trials, version):
         stored = parent.data.params
         if pkey == key or stored.get("label") != point.label:
             continue
-        if any(not _same(stored.get(k, ""), now[k]) for k in STRUCTURE):
+        if any(not _same(stored.get(k, ""), now.get(k, "")) for k in STRUCTURE):
             continue  # another point under the same label (another budget or seed)
         runs = trials.get(pkey, [])
         if not runs:

@@ -240,6 +240,8 @@ def point_params(config, point) -> dict:
         "trials": config.trials,
         "seed": config.seed,
     }
+    if point.situations_per_batch is not None:
+        params["situations_per_batch"] = point.situations_per_batch
     if point.learner in ("vip-i", "vip-m"):
         params["projection"] = point.learner[-1].upper()
     params.update(full_hyper(point.learner, point.hyper))

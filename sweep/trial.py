@@ -101,6 +101,7 @@ def run_trial(
             plant,
             n_episodes=spec["episodes"],
             batch_size=spec["batch_size"],
+            situations_per_batch=spec.get("situations_per_batch"),
             eval_every=spec["eval_every"],
             n_eval=spec["n_eval"],
             seed=seeds["env_seed"],

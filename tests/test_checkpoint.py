@@ -224,3 +224,25 @@ def test_killed_driver_resumes_the_trial_from_its_checkpoint(ray_cluster, tmp_pa
     reference = run_trial({**config.points[0].spec(), "actors": 0}, trial_seeds(11, 0))["curve"]
     stored.pop("seconds"), reference.pop("seconds")
     assert stored == reference  # bitwise: JSON floats round-trip exactly
+
+
+def test_one_situation_a_batch_resumes_bitwise_and_is_part_of_the_run():
+    run = {**RUN, "situations_per_batch": 1}
+    reference = vip.run_experiment(make("rwr"), plants.make("cannon"), **run)
+    assert curve_data(reference) != curve_data(
+        vip.run_experiment(make("rwr"), plants.make("cannon"), **RUN)
+    )
+    saved = []
+
+    def checkpoint(state):
+        saved.append(pickle.dumps(state))  # serialised at once: the learner moves on
+
+    vip.run_experiment(
+        make("rwr"), plants.make("cannon"), checkpoint_every=20, checkpoint=checkpoint, **run
+    )
+    state = pickle.loads(saved[0])  # taken at 20 of 60 episodes
+    resumed = vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **run)
+    assert curve_data(resumed) == curve_data(reference)
+    state = pickle.loads(saved[0])
+    with pytest.raises(ValueError, match="situations_per_batch"):
+        vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **RUN)

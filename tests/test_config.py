@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from sweep import config as cfg
+from sweep import schema
 from sweep.trial import trial_seeds
 from tests.conftest import ROOT, run_cli
 
@@ -74,6 +75,24 @@ def test_1e5_is_a_float_and_overrides_apply(tmp_path):
     assert len(config.points) == 6
 
 
+def test_situations_per_batch_is_part_of_the_point_only_where_set(tmp_path):
+    """Unset, the point (and so its key and its trials in the store) is what it was before
+    the option existed; set, in the budget or swept, it is another point."""
+    plain = cfg.load(write(tmp_path, with_(budget__batch_size=10)))
+    assert "situations_per_batch" not in plain.points[0].spec()
+    assert plain.point_key(plain.points[0]) == schema.digest(
+        {"seed": 0, **plain.points[0].resolved()}
+    )
+    one = cfg.load(write(tmp_path, with_(budget__batch_size=10, budget__situations_per_batch=1)))
+    assert one.points[0].spec()["situations_per_batch"] == 1
+    assert one.point_key(one.points[0]) != plain.point_key(plain.points[0])
+    swept = cfg.load(
+        write(tmp_path, with_(budget__batch_size=10, sweep={"budget.situations_per_batch": [1, 5]}))
+    )
+    assert [p.situations_per_batch for p in swept.points] == [1, 5]
+    assert swept.point_key(swept.points[0]) == one.point_key(one.points[0])
+
+
 def test_point_key_ignores_trials_but_not_the_seed(tmp_path):
     a = cfg.load(write(tmp_path, with_()))
     b = cfg.load(write(tmp_path, with_(trials=7)))
@@ -105,6 +124,13 @@ BAD = [
         "has no projection",
     ),  # fmt: skip
     ({"budget__episodes": 0}, "budget.episodes", "integer >= 1"),
+    ({"budget__situations_per_batch": 0}, "budget.situations_per_batch", "integer >= 1"),
+    ({"budget__situations_per_batch": 2}, "budget.situations_per_batch", "<= budget.batch_size"),
+    (
+        {"budget__batch_size": 2, "sweep": {"budget.situations_per_batch": [1, 3]}},
+        "sweep.budget.situations_per_batch",
+        "<= budget.batch_size",
+    ),
     ({"evaluation__every": 0}, "evaluation.every", "integer >= 1"),
     ({"plant__options": {"max_wind": -1.0}}, "plant.options", "positive"),
 ]

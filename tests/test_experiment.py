@@ -6,6 +6,7 @@ import pytest
 import plants
 import vip
 from vip.history import History
+from vip.vip_learner import VIP
 
 
 def test_history_keeps_the_last_N_in_order():
@@ -50,3 +51,50 @@ def test_vip_i_learns_the_cannon_task():
     curve = vip.run_experiment(learner, plant, 300, batch_size=10, eval_every=100, seed=0)
     assert curve.metrics["distance"][-1] < 0.3 * curve.metrics["distance"][0]
     assert curve.metrics["distance"][-1] < 0.6
+
+
+def test_batch_situations_repeats_k_draws_in_runs():
+    """``situations_per_batch``: k draws, each repeated for a run of consecutive episodes;
+    None is the per-episode draw, bit for bit (every stored result)."""
+    plant = plants.make("two_link", force_range=[0.0, 25.0])
+    per_episode = vip.experiment.batch_situations(plant, 10, None, np.random.default_rng(3))
+    np.testing.assert_array_equal(per_episode, plant.sample_contexts(10, np.random.default_rng(3)))
+    assert len(np.unique(per_episode, axis=0)) == 10
+    one = vip.experiment.batch_situations(plant, 10, 1, np.random.default_rng(3))
+    np.testing.assert_array_equal(one, np.repeat(per_episode[:1], 10, axis=0))
+    three = vip.experiment.batch_situations(plant, 10, 3, np.random.default_rng(3))
+    np.testing.assert_array_equal(three, np.repeat(per_episode[:3], [4, 4, 2], axis=0))
+    short = vip.experiment.batch_situations(plant, 2, 3, np.random.default_rng(3))
+    np.testing.assert_array_equal(short, per_episode[:2])  # a short last batch
+
+
+def test_one_situation_a_batch_computes_one_policy_a_batch():
+    """Section 5.1's "30 samples from the currently estimated policy": with
+    ``situations_per_batch=1`` every training batch shares one situation, so VIP computes
+    one policy for it (resuming: tests/test_checkpoint.py)."""
+    plant = plants.make("cannon")
+    calls = []
+
+    class Counting(VIP):
+        def policies(self, contexts):
+            calls.append(len(contexts))
+            return super().policies(contexts)
+
+    learner = Counting(context_dim=2, param_dim=2, seed=0, n_act=5)
+    curve = vip.run_experiment(
+        learner, plant, 60, batch_size=10, situations_per_batch=1, eval_every=30, n_eval=4
+    )
+    s, _, _ = learner.history.arrays()
+    for batch in s.reshape(6, 10, 2):
+        assert len(np.unique(batch, axis=0)) == 1
+    assert len(np.unique(s, axis=0)) == 6
+    # training batches after the first (uniform start) ask for one policy; evaluations for 4
+    assert calls.count(1) == 5 and calls.count(4) == len(curve.episodes)
+    with pytest.raises(ValueError, match="situations_per_batch"):
+        vip.run_experiment(learner, plant, 60, batch_size=10, situations_per_batch=11)
+
+
+def test_as_many_situations_as_episodes_is_the_per_episode_draw():
+    plant = plants.make("four_link")
+    a = vip.experiment.batch_situations(plant, 30, 30, np.random.default_rng(5))
+    np.testing.assert_array_equal(a, plant.sample_contexts(30, np.random.default_rng(5)))

@@ -177,3 +177,23 @@ def test_the_shipped_store_needs_reuse_stale_once(tmp_path):
     for point in config.points:
         assert set(point_runs.finished_trials(client, exp_id, config, point)) == set(range(20))
     assert stale.check(client, exp_id, config) == 0  # migrated once, nothing stale left
+
+
+def test_one_situation_a_batch_is_another_point_not_a_stale_copy(tmp_path, ray_client):
+    """The same label with ``budget.situations_per_batch`` set runs its own trials: the
+    stored ones (one situation an episode) are neither refused nor reused for it."""
+    report, client = sweep(load(tmp_path), tmp_path)
+    data = yaml.safe_load(yaml.safe_dump(BASE))
+    data["budget"]["situations_per_batch"] = 1
+    path = tmp_path / "stale.yaml"
+    path.write_text(yaml.safe_dump(data))
+    one = cfg.load(path)
+    report, client = sweep(one, tmp_path)  # no StaleError
+    assert report.ran == 2
+    parents = tracking.search(client, [report.experiment_id], "tags.`vip.role` = 'point'")
+    logged = [p.data.params.get("situations_per_batch") for p in parents]
+    assert sorted(logged, key=str) == ["1", None]
+    assert len(finished(client, report.experiment_id)) == 4
+    points = StoreReader(tmp_path).experiment("stale").points
+    (point,) = [p for p in points if p.param("situations_per_batch")]
+    assert line("one", [point], "cost").budget == "20 ep x 10 (1 situation a batch)"

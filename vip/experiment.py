@@ -54,6 +54,21 @@ def evaluation_contexts(plant, n_eval: int, seed: int) -> np.ndarray:
     return np.atleast_2d(np.asarray(plant.sample_contexts(n_eval, eval_rng), dtype=float))
 
 
+def batch_situations(plant, n: int, situations: int | None, rng: np.random.Generator):
+    """The ``n`` situations of one training batch (:func:`run_experiment`).
+
+    ``situations=None``: ``n`` draws of ``plant.sample_contexts``, one per episode (every
+    stored result before this option). ``k``: ``min(k, n)`` draws, each repeated for a run
+    of consecutive episodes, ``ceil(n / k)`` long, the batch cut at ``n``. With ``k = 1``
+    the whole batch is one situation, so a learner that computes a policy per distinct
+    situation (VIP) computes one, and the batch is ``n`` samples of it.
+    """
+    if situations is None:
+        return plant.sample_contexts(n, rng)
+    drawn = np.atleast_2d(np.asarray(plant.sample_contexts(min(situations, n), rng)))
+    return np.repeat(drawn, -(-n // drawn.shape[0]), axis=0)[:n]
+
+
 def evaluate_policy_mean(learner, plant, contexts: np.ndarray):
     """Evaluate the mean of ``pi(w | s0)`` (clipped to [0, 1]) at each of ``contexts``.
 
@@ -68,6 +83,7 @@ def run_experiment(
     plant,
     n_episodes: int,
     batch_size: int = 1,
+    situations_per_batch: int | None = None,
     eval_every: int = 50,
     n_eval: int = 20,
     seed: int = 0,
@@ -77,7 +93,17 @@ def run_experiment(
     checkpoint: Callable[[dict], None] | None = None,
     resume: dict | None = None,
 ) -> LearningCurve:
-    """Run ``n_episodes`` episodes in batches of ``batch_size`` situations.
+    """Run ``n_episodes`` episodes in batches of ``batch_size`` episodes.
+
+    ``situations_per_batch``: how many distinct situations a batch holds. ``None`` (the
+    default): every episode of a batch its own situation (``batch_size`` draws). ``k``:
+    ``k`` situations are drawn and each is repeated for ``batch_size / k`` consecutive
+    episodes (the first ones once more where ``k`` does not divide the batch), so the
+    learner computes ``k`` policies a batch and samples the rest from them. ``1`` is our
+    reading of Section 5.1, "for performance reasons, we always create 30 samples from
+    the currently estimated policy": one policy computation, 30 samples from it, which
+    saves computation only if the 30 episodes share one situation (see
+    :func:`batch_situations`).
 
     Training situations come from ``plant.sample_contexts`` with a generator seeded by
     ``seed``; the ``n_eval`` evaluation situations are drawn once from an independent
@@ -100,6 +126,11 @@ def run_experiment(
     The result equals an uninterrupted run's bitwise, apart from ``seconds`` (the
     wall-clock time of all legs added up).
     """
+    if situations_per_batch is not None and not 1 <= situations_per_batch <= batch_size:
+        raise ValueError(
+            f"situations_per_batch must lie in [1, batch_size={batch_size}], "
+            f"got {situations_per_batch!r}"
+        )
     if n_episodes < 1 or batch_size < 1 or eval_every < 1 or n_eval < 1:
         raise ValueError(
             "n_episodes, batch_size, eval_every and n_eval must be >= 1, got "
@@ -116,9 +147,12 @@ def run_experiment(
             raise ValueError("resume: pass the snapshot's learner (resume['learner'])")
         given = {"n_episodes": n_episodes, "batch_size": batch_size, "eval_every": eval_every}
         given["seed"] = seed
+        given["situations_per_batch"] = situations_per_batch
         for key, value in given.items():
-            if resume[key] != value:
-                raise ValueError(f"resume: snapshot has {key}={resume[key]!r}, run has {value!r}")
+            if resume.get(key) != value:  # snapshots before the key have None
+                raise ValueError(
+                    f"resume: snapshot has {key}={resume.get(key)!r}, run has {value!r}"
+                )
         train_rng.bit_generator.state = resume["train_rng"]
         eval_contexts = resume["eval_contexts"]
     elif eval_contexts is None:
@@ -150,7 +184,7 @@ def run_experiment(
         progress(done, n_episodes, costs[-1])
     while done < n_episodes:
         n = min(batch_size, n_episodes - done)
-        contexts = plant.sample_contexts(n, train_rng)
+        contexts = batch_situations(plant, n, situations_per_batch, train_rng)
         params = learner.ask(contexts)
         result = plant.evaluate(contexts, params)
         learner.tell(contexts, params, result.cost)
@@ -177,6 +211,7 @@ def run_experiment(
                     "seconds": spent + time.perf_counter() - started,
                     "n_episodes": n_episodes,
                     "batch_size": batch_size,
+                    "situations_per_batch": situations_per_batch,
                     "eval_every": eval_every,
                     "seed": seed,
                 }
