@@ -5,6 +5,11 @@
 # differ in more than the projection; "VIP-I (v)" and "VIP-M (model)" complete the 2x2
 # (as configs/cannon_target_weights.yaml for the Cannon), so that the report can compare
 # the projections with everything else equal, in either column.
+# "one policy a batch" (ours): each batch of 30 is one situation (budget.situations_per_batch
+# 1), so VIP computes one policy a batch and samples it 30 times, our reading of Section
+# 5.1's "for performance reasons, we always create 30 samples from the currently estimated
+# policy"; the lines above draw 30 situations a batch. I against M differs, within each
+# reading, only as the headline lines do (each projection's default target_weights).
 name: fig5a-two-link-multi-force
 description: Figure 5a - 2-link multi-force, I- vs M-projection vs VIP-single.
 seed: 0
@@ -23,5 +28,7 @@ variants:
     projection: I
     plant: {options: {force_noise: [-1.25, 1.25]}}
     sweep: {plant.force: [2.5, 5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0, 22.5, 25.0]}
+  VIP-I one policy a batch: {projection: I, sweep: {budget.situations_per_batch: [1]}}
+  VIP-M one policy a batch: {projection: M, sweep: {budget.situations_per_batch: [1]}}
   C-REPS: {learner: creps}
   C-CMA-ES: {learner: ccmaes}

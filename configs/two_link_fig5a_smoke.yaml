@@ -17,5 +17,7 @@ variants:
     projection: I
     plant: {options: {force_noise: [-1.25, 1.25]}}
     sweep: {plant.force: [12.5, 25.0]}
+  VIP-I one policy a batch: {projection: I, sweep: {budget.situations_per_batch: [1]}}
+  VIP-M one policy a batch: {projection: M, sweep: {budget.situations_per_batch: [1]}}
   C-REPS: {learner: creps}
   C-CMA-ES: {learner: ccmaes}

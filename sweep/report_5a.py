@@ -39,12 +39,29 @@ def two_by_two(variants: dict, cost: dict, succ: dict) -> dict:
     for name, pts in variants.items():
         if len(pts) != 1 or pts[0].learner not in DEFAULT_TW or name not in cost:
             continue
+        if pts[0].param("situations_per_batch") is not None:
+            continue  # another batch reading: compared on its own (one_policy_a_batch)
         cells[(pts[0].learner, effective_target_weights(pts[0]))] = (
             name,
             cost[name],
             succ.get(name),
         )
     return cells
+
+
+def one_policy_a_batch(variants: dict, cost: dict) -> dict:
+    """``{learner: (variant, cost line)}`` of the single-point VIP lines run with one
+    situation a batch (``budget.situations_per_batch: 1``, our reading of Section 5.1's
+    "30 samples from the currently estimated policy"), at their default target_weights."""
+    found = {}
+    for name, pts in variants.items():
+        if len(pts) != 1 or pts[0].learner not in DEFAULT_TW or name not in cost:
+            continue
+        if str(pts[0].param("situations_per_batch")) != "1":
+            continue
+        if effective_target_weights(pts[0]) == DEFAULT_TW[pts[0].learner]:
+            found[pts[0].learner] = (name, cost[name])
+    return found
 
 
 def figure_5a(ctx: Context) -> str:
@@ -106,13 +123,24 @@ def figure_5a(ctx: Context) -> str:
     for tw, c_i, c_m in same:
         ours += f"; both {tw}: I {num(c_i)} vs M {num(c_m)} ({100 * margin(c_i, c_m):.1f} %)"
         check += f"; with {tw}: {yes(c_i < c_m)}"
+    one = one_policy_a_batch(variants, cost)
+    if "vip-i" in one and "vip-m" in one:
+        c_i, c_m = one["vip-i"][1].final[0], one["vip-m"][1].final[0]
+        ours += (
+            f"; one policy a batch: I {num(c_i)} vs M {num(c_m)} ({100 * margin(c_i, c_m):.1f} %)"
+        )
+        check += f"; one policy a batch: {yes(c_i < c_m)}"
     row(ctx, "5a", paper, ours, check, list(cost.values()))
     n_single = len(variants.get("VIP-single", []))
     text = (
         f"## Figure 5a (`{ctx.config('5a')}`)\n\n![]({rel})\n\nVIP-single: the per-trial "
         f"mean over its {n_single} single-force sweep points (trial i of each point shares "
         "its seeds), then median and quartiles over trials. Relative margin = (C_M - C_I) / "
-        "|C_M| on our costs, against (R_I - R_M) / |R_M| on the paper's rewards.\n\n"
+        "|C_M| on our costs, against (R_I - R_M) / |R_M| on the paper's rewards. Lines "
+        'named "one policy a batch" (ours): every batch of 30 is one situation '
+        "(`budget.situations_per_batch: 1`), so VIP computes one policy a batch and samples "
+        "it 30 times, our reading of Section 5.1's \"we always create 30 samples from the "
+        'currently estimated policy"; the other lines draw 30 situations a batch.\n\n'
         + lines_table(list(cost.values()), {}, "cost")
         + "\n\nSuccess (balanced fraction):\n\n"
         + lines_table([x for x in succ.values() if x is not None], {}, "balanced")

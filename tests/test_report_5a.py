@@ -34,6 +34,15 @@ FIG5A = {
             "plant": {"options": {"force_noise": [-1.25, 1.25]}},
             "sweep": {"plant.force": [5.0, 20.0]},
         },
+        # the other batch reading: compared on its own, kept out of the 2x2's cells
+        "VIP-I one policy a batch": {
+            "projection": "I",
+            "sweep": {"budget.situations_per_batch": [1]},
+        },
+        "VIP-M one policy a batch": {
+            "projection": "M",
+            "sweep": {"budget.situations_per_batch": [1]},
+        },
     },
 }
 
@@ -83,6 +92,11 @@ def test_the_2x2_puts_every_line_in_its_cell_and_compares_within_columns(store, 
     ours = next(r for r in summary if r["figure"] == "5a")["ours"]
     for tw, i, m in (("v", "VIP-I (v)", "VIP-M"), ("model", "VIP-I", "VIP-M (model)")):
         assert f"({100 * margin(cost[i], cost[m]):.1f} %)" in ours.split(f"both {tw}: ")[1]
+    i, m = (f"VIP-{x} one policy a batch situations_per_batch=1" for x in "IM")
+    assert cost[i] != cost["VIP-I"]  # another run, not a relabelled one
+    said = ours.split("one policy a batch: ")[1]
+    assert said.startswith(f"I {num(cost[i])} vs M {num(cost[m])}")
+    assert f"({100 * margin(cost[i], cost[m]):.1f} %)" in said
 
 
 def test_vip_single_is_the_mean_over_its_points_and_checked_against_vip_i(store, tmp_path):
