@@ -16,6 +16,11 @@
 # first such line differs from "VIP-I sigma2 0.002" in that alone; the N lines then raise the
 # history window (the paper: "between 100 and 10000"; with 16 directions N = 1000 keeps
 # about 60 samples of each), which the 30-fold cheaper batch makes affordable.
+# "flat Sigma_0" (ours, the paper's "Sigma_0 ... almost flat in the action space"): Sigma_0 at
+# the identity (init_action_var 1.0) and VIP-diag's fixed spread apart from it
+# (sigma2_action 0.002); the lines above tie the two (init_action_var 0.002 is both), which
+# makes Algorithm 1's first weights v_i = N(w_i | 0.5, 0.002 I) sharp (vip.vip_learner).
+# It differs from "VIP-I sigma2 0.002 one policy a batch" in that alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -40,6 +45,10 @@ variants:
   VIP-I sigma2 0.002 one policy a batch:
     projection: I
     hyper: {init_action_var: 0.002}
+    sweep: {budget.situations_per_batch: [1]}
+  VIP-I sigma2 0.002 one policy a batch flat Sigma_0:
+    projection: I
+    hyper: {init_action_var: 1.0, sigma2_action: 0.002}
     sweep: {budget.situations_per_batch: [1]}
   VIP-I sigma2 0.002 one policy a batch N 3000:
     projection: I

@@ -145,7 +145,11 @@ def full_hyper(learner: str, hyper: dict) -> dict:
     """Explicit hyperparameters plus the declared defaults, type-normalised as a config's are
     (what the resume key hashes and what gets logged as params)."""
     decl = vip.learner_parameters(learner)
-    return {k: decl[k].coerce(k, v) for k, v in vip.resolve_hyper(learner, hyper).items()}
+    return {
+        k: decl[k].coerce(k, v)
+        for k, v in vip.resolve_hyper(learner, hyper).items()
+        if not (decl[k].added_later and v is None)  # unset: as before it existed
+    }
 
 
 def check_keys(path, where: str, mapping, allowed: set[str]) -> dict:

@@ -26,6 +26,7 @@ import logging
 import numpy as np
 
 from vip import batch_projection as bp
+from vip import i_projection as ip
 from vip.base import UNIFORM_VAR
 from vip.gaussian import LOG_2PI, condition, positive_definite
 from vip.optimize import gradient_descent_batch
@@ -90,6 +91,7 @@ def vip_policies(
     target_weights: str | None = None,
     warm_start: str = "target",
     line_search: str = "double",
+    sigma2_action=None,
 ) -> list[PolicyResult]:
     """Algorithm 1 for every situation ``S0[b]`` (standardised, like ``s``) on ``(s, w, C)``.
 
@@ -115,7 +117,7 @@ def vip_policies(
     results = [
         PolicyResult(mean=np.full(d_w, 0.5), cov=np.eye(d_w) * UNIFORM_VAR) for _ in range(B)
     ]
-    sigma2 = np.broadcast_to(np.where(np.isinf(var_0), 1.0, var_0), (B, D)).copy()
+    sigma2 = np.broadcast_to(ip.c0_sigma2(var_0, d_s, sigma2_action), (B, D)).copy()
     alpha, k, c = np.ones(B), np.ones(B), np.zeros((B, 0))
     Sigma_prev = np.zeros((B, 0, D, D))
     moments = bp.Moments.of(X) if projection == "I" or target_weights == "model" else None

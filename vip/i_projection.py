@@ -45,6 +45,15 @@ def logsumexp(z: np.ndarray) -> float:
     return float(top + np.log(np.exp(z - top).sum()))
 
 
+def c0_sigma2(var_0: np.ndarray, d_s: int, sigma2_action=None) -> np.ndarray:
+    """``C_0``'s starting (VIP-diag: fixed) ``sigma^2``: ``Sigma_0``'s diagonal (a flat,
+    infinite entry becomes 1), its action part replaced by ``sigma2_action`` if given."""
+    sigma2 = np.where(np.isinf(var_0), 1.0, var_0)
+    if sigma2_action is not None:
+        sigma2[d_s:] = np.broadcast_to(np.asarray(sigma2_action, float), sigma2[d_s:].shape)
+    return sigma2
+
+
 @dataclass(frozen=True)
 class ProjectionProblem:
     """The fixed data of one I-projection (one ``l`` of Algorithm 1).

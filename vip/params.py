@@ -50,9 +50,15 @@ class Param:
 
     kind = "any"
 
-    def __init__(self, default, doc: str = "", *, none=False, only_if=None, window=False):
+    def __init__(
+        self, default, doc: str = "", *, none=False, only_if=None, window=False, added_later=False
+    ):
         self.default, self.doc, self.none = default, doc, none or default is None
         self.only_if, self.window = only_if, window
+        # declared after results were stored, with a None default that means the behaviour
+        # before it: a sweep's resume key holds it only where it is set
+        # (sweep.schema.full_hyper), so the stored points keep their keys
+        self.added_later = added_later
 
     def coerce(self, name: str, value):
         """A value read from YAML, type-checked (and normalised: ``1`` -> ``1.0`` for a float)."""
@@ -158,11 +164,13 @@ class Vector(Param):
 
     kind = "vector"
 
-    def __init__(self, default, size: str, doc="", *, allow_inf=False):
-        super().__init__(default, doc)
+    def __init__(self, default, size: str, doc="", *, allow_inf=False, added_later=False):
+        super().__init__(default, doc, added_later=added_later)
         self.size, self.allow_inf = size, allow_inf
 
     def coerce(self, name, value):
+        if value is None and self.none:
+            return None
         values = value if isinstance(value, list) else [value]
         if not values or not all(_is_number(v) for v in values):
             raise ParamError(name, value, f"{name} must be a number or a list of numbers")

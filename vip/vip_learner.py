@@ -23,7 +23,18 @@ Decisions where the paper is silent (each is a constructor argument):
 - ``Sigma_0 = diag(init_state_var, ..., init_action_var, ...)`` = identity by default:
   "almost flat" over the unit parameter box and over one standard deviation of the
   situations. It also sets the starting (and, for ``learn_sigma=False``, the fixed)
-  ``sigma^2`` of ``C_0``.
+  ``sigma^2`` of ``C_0``, unless ``sigma2_action`` is given.
+- ``sigma2_action`` (None: ``init_action_var``): the action part of ``C_0``'s
+  ``diag(sigma^2)`` apart from ``Sigma_0``: VIP-diag's fixed exploration spread, VIP-full's
+  start, and the spread of a start at ``mean0``. The paper has ``Sigma_0`` "almost flat in
+  the action space" and the method "almost invariant to this setting", while VIP-diag's
+  ``sigma^2`` is an exploration rate. Tied together, a small spread (the 4-link's 0.002)
+  also makes line 2's ``v_i = N(w_i | 0.5, 0.002 I)`` sharp: in 39 dimensions it puts
+  nearly all weight on the few samples nearest the centre of the box, so line 4's cost
+  model (``V`` and ``rho``) is fitted to those. On a window around a plan away from the
+  centre ``rho`` comes out about 1e4 times smaller than with a flat ``Sigma_0``, and lines
+  8-10 temper ``p_R`` some 90 times to undo it (tests/test_sigma2_action.py). With
+  ``sigma2_action`` the two are set apart: ``init_action_var`` flat, ``sigma2_action`` small.
 - ``S_0 = diag(prior_state_var, ..., prior_action_var, ...)`` = ``1e-6`` on the state and
   ``1e6`` on the action: "sharply peaked for the state variables and almost flat in the
   action space".
@@ -130,6 +141,7 @@ def vip_policy(
     target_weights: str | None = None,
     warm_start: str = "target",
     line_search: str = "double",
+    sigma2_action=None,
 ) -> PolicyResult:
     """Algorithm 1 for the situation ``s0`` on the samples ``(s, w, C)``.
 
@@ -150,7 +162,7 @@ def vip_policy(
     log_v = log_gaussian_kernel(X, mu_0, var_0)
     log_v -= log_v.max()
     result = PolicyResult(mean=np.full(d_w, 0.5), cov=np.eye(d_w) * UNIFORM_VAR)
-    sigma2 = np.where(np.isinf(var_0), 1.0, var_0)
+    sigma2 = ip.c0_sigma2(var_0, d_s, sigma2_action)
     meta = ip.MetaParameters(v=np.exp(log_v), alpha=1.0, k=1.0, sigma2=sigma2, c=np.zeros(0))
     Sigma_prev: list[np.ndarray] = []
     minimise = OPTIMIZERS[optimizer]
@@ -270,6 +282,12 @@ class VIP(HistoryLearner):
         ),
         "init_state_var": hp.Vector(1.0, "context_dim", "Sigma_0 on the state", allow_inf=True),
         "init_action_var": hp.Vector(1.0, "param_dim", "Sigma_0 on the action", allow_inf=True),
+        "sigma2_action": hp.Vector(
+            None,
+            "param_dim",
+            "C_0's sigma^2 on the action (VIP-diag: fixed; None: init_action_var)",
+            added_later=True,
+        ),
         "prior_state_var": hp.Real(1e-6, "mean prior S_0 on the state"),
         "prior_action_var": hp.Real(1e6, "mean prior S_0 on the action"),
         "c_init": hp.Real(0.1, "start of the C_0 coefficients c_j", only_if=("projection", "I")),
@@ -310,10 +328,12 @@ class VIP(HistoryLearner):
         return {name: self._hp[name] for name in self.parameters if name not in ("N", "mean0")}
 
     def _start_var(self) -> np.ndarray:
-        """VIP starts where it is told with its own action spread, ``init_action_var`` (the
-        fixed ``sigma^2`` of VIP-diag); an infinite one (flat ``Sigma_0``) falls back to the
-        uniform box's ``1 / 12``."""
-        var = np.broadcast_to(np.asarray(self._hp["init_action_var"], float), (self.param_dim,))
+        """VIP starts where it is told with its own action spread, ``sigma2_action`` or else
+        ``init_action_var`` (the fixed ``sigma^2`` of VIP-diag); an infinite one (flat
+        ``Sigma_0``) falls back to the uniform box's ``1 / 12``."""
+        spread = self._hp["sigma2_action"]
+        spread = self._hp["init_action_var"] if spread is None else spread
+        var = np.broadcast_to(np.asarray(spread, float), (self.param_dim,))
         return np.where(np.isfinite(var), var, 1.0 / 12.0)
 
     def _policy(self, s0, s, w, C) -> tuple[np.ndarray, np.ndarray]:
