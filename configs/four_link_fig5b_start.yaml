@@ -21,6 +21,12 @@
 # (sigma2_action 0.002); the lines above tie the two (init_action_var 0.002 is both), which
 # makes Algorithm 1's first weights v_i = N(w_i | 0.5, 0.002 I) sharp (vip.vip_learner).
 # It differs from "VIP-I sigma2 0.002 one policy a batch" in that alone.
+# "local" (ours, a diagnostic, not the paper's "almost flat" Sigma_0 in the state space):
+# Sigma_0 on the (standardised) push at 0.05 instead of 1, so that Algorithm 1's first
+# weights, and through C_0 the models after them, keep to the samples of the push's own
+# direction (neighbouring directions lie 1-2 standard deviations apart, a direction's
+# noise about 0.2): does learning from the other directions' samples hold VIP back?
+# It differs from "VIP-I sigma2 0.002 one policy a batch" in that alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -49,6 +55,10 @@ variants:
   VIP-I sigma2 0.002 one policy a batch flat Sigma_0:
     projection: I
     hyper: {init_action_var: 1.0, sigma2_action: 0.002}
+    sweep: {budget.situations_per_batch: [1]}
+  VIP-I sigma2 0.002 one policy a batch local:
+    projection: I
+    hyper: {init_action_var: 0.002, init_state_var: 0.05}
     sweep: {budget.situations_per_batch: [1]}
   VIP-I sigma2 0.002 one policy a batch N 3000:
     projection: I

@@ -207,7 +207,14 @@ START_NOTE = (
     "Ours, not the paper's: `configs/four_link_fig5b_start.yaml` is Figure 5b with every "
     "learner starting from the stiff upright hold (`start_kp: 0.7`, `start_kd: 1.0`) instead "
     "of its default start (VIP: uniform on the box; C-REPS, C-CMA-ES: all 0.5); all else "
-    "equal. Solid: from the stiff start; dashed: the same learner in Figure 5b's run."
+    "equal. Solid: from the stiff start; dashed: the same learner in Figure 5b's run. "
+    'Lines named "one policy a batch" (ours) make every batch of 30 one situation '
+    "(`budget.situations_per_batch: 1`: one VIP policy a batch, sampled 30 times, our "
+    "reading of Section 5.1's \"we always create 30 samples from the currently estimated "
+    'policy"); the others draw 30 situations a batch. "flat Sigma_0" (ours): '
+    "Algorithm 1's `Sigma_0` at the identity (the paper: \"almost flat in the action "
+    "space\") with VIP-diag's fixed spread apart from it (`sigma2_action: 0.002`); the "
+    "other VIP lines tie the two (`init_action_var` is both)."
 )
 
 

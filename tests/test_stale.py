@@ -70,8 +70,14 @@ def test_a_config_round_trips_through_the_learner_it_builds(tmp_path):
     config = load(tmp_path, warm_start="weights")
     point = config.points[0]
     learner = vip.make_learner(point.learner, context_dim=2, param_dim=2, **point.hyper)
-    params = {k: v for k, v in learner.get_params().items() if k != "projection"}
+    decl = vip.learner_parameters(point.learner)
+    params = {
+        k: v
+        for k, v in learner.get_params().items()
+        if k != "projection" and not (decl[k].added_later and v is None)  # not in keys
+    }
     assert params == point.resolved()["hyper"]
+    assert learner.get_params()["sigma2_action"] is None
 
 
 def test_code_version_ignores_docstrings_and_comments_only(tmp_path):
