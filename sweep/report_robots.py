@@ -9,6 +9,7 @@ import shutil
 import numpy as np
 
 from sweep import report_plots as plots
+from sweep.report_budget import per_direction_text
 from sweep.report_lines import (
     PAPER_TIME,
     Context,
@@ -198,6 +199,9 @@ def figure_5b(ctx: Context) -> str:
         + ("" if c is None else "\n\n" + lines_table([c, *peer_costs], {}, "cost"))
         + unfinished_text(exp, ctx.config("5b"))
     )
+    budget = per_direction_text(ctx)
+    if budget:
+        text += "\n\n" + budget
     if not counts:
         return text + (
             "\n\nThe exact count at the 16 pushes comes with Figure 6 "
