@@ -1,7 +1,7 @@
 name: fig5a-two-link-multi-force
 description: Figure 5a - 2-link multi-force, I- vs M-projection vs VIP-single.
 seed: 0
-trials: 10
+trials: 4
 plant:
   name: two_link
   options:
@@ -55,6 +55,16 @@ variants:
       - 20.0
       - 22.5
       - 25.0
+  VIP-I one policy a batch:
+    projection: I
+    sweep:
+      budget.situations_per_batch:
+      - 1
+  VIP-M one policy a batch:
+    projection: M
+    sweep:
+      budget.situations_per_batch:
+      - 1
   C-REPS:
     learner: creps
   C-CMA-ES:
