@@ -36,12 +36,10 @@ def two_by_two(variants: dict, cost: dict, succ: dict) -> dict:
     """``{(learner, target_weights): (variant, cost line, success line)}`` of the VIP lines
     that are one sweep point each (VIP-single is several and stays out)."""
     cells = {}
-    for name, pts in variants.items():
-        if len(pts) != 1 or pts[0].learner not in DEFAULT_TW or name not in cost:
-            continue
-        if pts[0].param("situations_per_batch") is not None:
+    for name, point in _single_vip_lines(variants, cost):
+        if point.param("situations_per_batch") is not None:
             continue  # another batch reading: compared on its own (one_policy_a_batch)
-        cells[(pts[0].learner, effective_target_weights(pts[0]))] = (
+        cells[(point.learner, effective_target_weights(point))] = (
             name,
             cost[name],
             succ.get(name),
@@ -49,18 +47,24 @@ def two_by_two(variants: dict, cost: dict, succ: dict) -> dict:
     return cells
 
 
+def _single_vip_lines(variants: dict, cost: dict):
+    """``(variant, point)`` of the VIP lines that are one sweep point each and have a cost
+    line (VIP-single is several points and stays out)."""
+    for name, pts in variants.items():
+        if len(pts) == 1 and pts[0].learner in DEFAULT_TW and name in cost:
+            yield name, pts[0]
+
+
 def one_policy_a_batch(variants: dict, cost: dict) -> dict:
     """``{learner: (variant, cost line)}`` of the single-point VIP lines run with one
     situation a batch (``budget.situations_per_batch: 1``, our reading of Section 5.1's
     "30 samples from the currently estimated policy"), at their default target_weights."""
     found = {}
-    for name, pts in variants.items():
-        if len(pts) != 1 or pts[0].learner not in DEFAULT_TW or name not in cost:
+    for name, point in _single_vip_lines(variants, cost):
+        if str(point.param("situations_per_batch")) != "1":
             continue
-        if str(pts[0].param("situations_per_batch")) != "1":
-            continue
-        if effective_target_weights(pts[0]) == DEFAULT_TW[pts[0].learner]:
-            found[pts[0].learner] = (name, cost[name])
+        if effective_target_weights(point) == DEFAULT_TW[point.learner]:
+            found[point.learner] = (name, cost[name])
     return found
 
 

@@ -145,11 +145,15 @@ def full_hyper(learner: str, hyper: dict) -> dict:
     """Explicit hyperparameters plus the declared defaults, type-normalised as a config's are
     (what the resume key hashes and what gets logged as params)."""
     decl = vip.learner_parameters(learner)
-    return {
-        k: decl[k].coerce(k, v)
-        for k, v in vip.resolve_hyper(learner, hyper).items()
-        if not (decl[k].added_later and v is None)  # unset: as before it existed
-    }
+    keyed = keyed_hyper(learner, vip.resolve_hyper(learner, hyper))
+    return {k: decl[k].coerce(k, v) for k, v in keyed.items()}
+
+
+def keyed_hyper(learner: str, values: dict) -> dict:
+    """``values`` without the parameters declared ``added_later`` that are unset: what the
+    resume key holds of a learner's settings (unset, they do what the code did before)."""
+    decl = vip.learner_parameters(learner)
+    return {k: v for k, v in values.items() if not (decl[k].added_later and v is None)}
 
 
 def check_keys(path, where: str, mapping, allowed: set[str]) -> dict:

@@ -280,11 +280,6 @@ def test_a_config_round_trips_through_yaml_and_its_learners(path):
         learner = vip.make_learner(
             point.learner, context_dim=plant.context_dim, param_dim=plant.param_dim, **point.hyper
         )
-        decl = vip.learner_parameters(point.learner)
-        got = {
-            k: v
-            for k, v in learner.get_params().items()
-            if k != "projection" and not (decl[k].added_later and v is None)  # not in keys
-        }
-        assert got == point.resolved()["hyper"], point.label
+        got = {k: v for k, v in learner.get_params().items() if k != "projection"}
+        assert schema.keyed_hyper(point.learner, got) == point.resolved()["hyper"], point.label
         assert learner.clone().get_params() == learner.get_params()

@@ -17,6 +17,7 @@ from sweep.code_version import TAG as CODE_TAG
 from sweep.code_version import code_version
 from sweep.report_data import StoreReader
 from sweep.report_lines import line
+from sweep.schema import keyed_hyper
 from tests.conftest import ROOT, run_cli
 from tests.test_sweep import sweep  # the real runner on a tmp store
 
@@ -70,13 +71,8 @@ def test_a_config_round_trips_through_the_learner_it_builds(tmp_path):
     config = load(tmp_path, warm_start="weights")
     point = config.points[0]
     learner = vip.make_learner(point.learner, context_dim=2, param_dim=2, **point.hyper)
-    decl = vip.learner_parameters(point.learner)
-    params = {
-        k: v
-        for k, v in learner.get_params().items()
-        if k != "projection" and not (decl[k].added_later and v is None)  # not in keys
-    }
-    assert params == point.resolved()["hyper"]
+    params = {k: v for k, v in learner.get_params().items() if k != "projection"}
+    assert keyed_hyper(point.learner, params) == point.resolved()["hyper"]
     assert learner.get_params()["sigma2_action"] is None
 
 
