@@ -11,6 +11,7 @@ row says which comparison each number is.
 from __future__ import annotations
 
 from sweep import report_plots as plots
+from sweep import report_stats
 from sweep.report_lines import (
     PAPER_5A,
     Context,
@@ -129,9 +130,13 @@ def figure_5a(ctx: Context) -> str:
         check += f"; with {tw}: {yes(c_i < c_m)}"
     one = one_policy_a_batch(variants, cost)
     if "vip-i" in one and "vip-m" in one:
-        c_i, c_m = one["vip-i"][1].final[0], one["vip-m"][1].final[0]
+        x_i, x_m = one["vip-i"][1], one["vip-m"][1]
+        c_i, c_m = x_i.final[0], x_m.final[0]
+        sure = report_stats.compare(x_i.per_trial, x_m.per_trial)
+        p = "" if sure is None else f", p = {sure.p:.2g}"
         ours += (
-            f"; one policy a batch: I {num(c_i)} vs M {num(c_m)} ({100 * margin(c_i, c_m):.1f} %)"
+            f"; one policy a batch: I {num(c_i)} vs M {num(c_m)} "
+            f"({100 * margin(c_i, c_m):.1f} %{p})"
         )
         check += f"; one policy a batch: {yes(c_i < c_m)}"
     row(ctx, "5a", paper, ours, check, list(cost.values()))
@@ -149,7 +154,62 @@ def figure_5a(ctx: Context) -> str:
         + "\n\nSuccess (balanced fraction):\n\n"
         + lines_table([x for x in succ.values() if x is not None], {}, "balanced")
     )
-    return text + "\n\n" + _two_by_two_text(cells)
+    pairs = comparisons(cost, cells, one)
+    return text + "\n\n" + _two_by_two_text(cells) + "\n\n" + _comparisons_text(pairs)
+
+
+def comparisons(cost: dict, cells: dict, one: dict) -> list[tuple[str, object, object]]:
+    """``(what, I line, M line)`` of every I-against-M comparison the section makes: the
+    headline defaults, each ``target_weights`` column of the 2x2, one policy a batch."""
+    out = []
+    if "VIP-I" in cost and "VIP-M" in cost:
+        out.append(("defaults (I model, M v)", cost["VIP-I"], cost["VIP-M"]))
+    for tw in ("v", "model"):
+        if ("vip-i", tw) in cells and ("vip-m", tw) in cells:
+            out.append((f"both {tw}", cells[("vip-i", tw)][1], cells[("vip-m", tw)][1]))
+    if "vip-i" in one and "vip-m" in one:
+        out.append(("one policy a batch (defaults)", one["vip-i"][1], one["vip-m"][1]))
+    return out
+
+
+def _comparisons_text(pairs: list) -> str:
+    rows = []
+    for what, x_i, x_m in pairs:
+        sure = report_stats.compare(x_i.per_trial, x_m.per_trial)
+        if sure is None:
+            rows.append([what, x_i.name, x_m.name, "-", "-", "-", "fewer than 2 trials"])
+            continue
+        rows.append(
+            [
+                what,
+                f"`{x_i.name}` {num(sure.median_i)} ({sure.n_i})",
+                f"`{x_m.name}` {num(sure.median_m)} ({sure.n_m})",
+                f"{100 * sure.margin:.1f} %",
+                f"[{100 * sure.low:.1f}, {100 * sure.high:.1f}] %",
+                f"{sure.p:.2g}",
+                "yes" if sure.p < 0.05 else "not yet",
+            ]
+        )
+    level = f"{100 * report_stats.LEVEL:.0f} %"
+    return (
+        "I against M, how sure (`sweep.report_stats`): the margin (C_M - C_I) / |C_M| of the "
+        f"median final costs, its {level} bootstrap interval (each line's trials resampled "
+        "on their own), and a one-sided Mann-Whitney U test of I's final costs being lower "
+        "than M's (p; the paper's ~20 % margin is one that this many trials may not show). "
+        "Median (trials) in the line columns.\n\n"
+        + table(
+            [
+                "comparison",
+                "I",
+                "M",
+                "margin",
+                f"{level} interval",
+                "p (I lower)",
+                "p < 0.05",
+            ],
+            rows,
+        )
+    )
 
 
 def _two_by_two_text(cells: dict) -> str:

@@ -104,6 +104,7 @@ class Line:
     dirty: bool = False
     reused: int = 0  # of the trials, those kept from older code or settings (--reuse-stale)
     clipped: int = 0  # of the trials, CMA-ES ones evaluated at the clipped mean
+    per_trial: np.ndarray | None = None  # each trial's final value (sweep.report_stats)
 
     @property
     def trials_text(self) -> str:
@@ -160,6 +161,7 @@ def line(name: str, points, series: str) -> Line | None:
         any(p.dirty for p in points),
         sum(p.reused for p in points),
         sum(p.clipped for p in points),
+        stack[:, -1].copy(),
     )
 
 

@@ -12,6 +12,7 @@ from sweep import tracking
 from sweep.report import render
 from sweep.report_5a import margin
 from sweep.report_lines import Line, num, trials_column
+from sweep.report_stats import compare
 from tests.conftest import write_store
 
 VIP = {"L": 2, "n_act": 5, "P_z": 300, "learn_sigma": False, "init_action_var": 0.05}
@@ -96,7 +97,31 @@ def test_the_2x2_puts_every_line_in_its_cell_and_compares_within_columns(store, 
     assert cost[i] != cost["VIP-I"]  # another run, not a relabelled one
     said = ours.split("one policy a batch: ")[1]
     assert said.startswith(f"I {num(cost[i])} vs M {num(cost[m])}")
-    assert f"({100 * margin(cost[i], cost[m]):.1f} %)" in said
+    costs = trial_costs(store)
+    sure = compare(list(costs[i].values()), list(costs[m].values()))
+    assert f"({100 * margin(cost[i], cost[m]):.1f} %, p = {sure.p:.2g})" in said
+
+
+def test_how_sure_recomputes_each_comparison_from_the_trials(store, tmp_path):
+    """The bootstrap interval and the rank test of every I-against-M comparison, from
+    the trials' own final costs (the MLflow metrics, not the report's lines)."""
+    md = render(store, tmp_path / "docs", smoke=True).read_text()
+    section = md.split("## Figure 5a")[1].split("\n## ")[0].split("I against M, how sure")[1]
+    rows = {r.split(" | ")[0].strip("| "): r for r in section.splitlines() if r.startswith("| ")}
+    costs = trial_costs(store)
+    one = "one policy a batch situations_per_batch=1"
+    for what, i, m in (
+        ("defaults (I model, M v)", "VIP-I", "VIP-M"),
+        ("both v", "VIP-I (v)", "VIP-M"),
+        ("both model", "VIP-I", "VIP-M (model)"),
+        ("one policy a batch (defaults)", f"VIP-I {one}", f"VIP-M {one}"),
+    ):
+        sure = compare(list(costs[i].values()), list(costs[m].values()))
+        cells = [c.strip() for c in rows[what].strip("| ").split(" | ")]
+        assert cells[3] == f"{100 * sure.margin:.1f} %"
+        assert cells[4] == f"[{100 * sure.low:.1f}, {100 * sure.high:.1f}] %"
+        assert cells[5] == f"{sure.p:.2g}"
+        assert cells[1].endswith(f"{num(sure.median_i)} ({len(costs[i])})")
 
 
 def test_vip_single_is_the_mean_over_its_points_and_checked_against_vip_i(store, tmp_path):

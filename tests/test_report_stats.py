@@ -1,0 +1,45 @@
+"""``sweep.report_stats``: the bootstrap interval and the rank test behind the report's
+I-against-M margins."""
+
+from __future__ import annotations
+
+from math import comb
+
+import numpy as np
+import pytest
+
+from sweep.report_5a import margin
+from sweep.report_stats import compare
+
+
+def test_separated_lines_give_the_smallest_exact_p_and_an_interval_around_the_margin():
+    c_i = [1.0, 2.0, 3.0, 4.0]
+    c_m = [10.0, 11.0, 12.0, 13.0]
+    sure = compare(c_i, c_m)
+    # every I cost below every M cost: the exact one-sided p is 1 / C(8, 4)
+    assert sure.p == pytest.approx(1 / comb(8, 4))
+    assert sure.margin == pytest.approx(margin(np.median(c_i), np.median(c_m)))
+    assert sure.low <= sure.margin <= sure.high
+    # a resampled median stays within each line's range
+    assert sure.low >= margin(4.0, 10.0) and sure.high <= margin(1.0, 13.0)
+    assert (sure.n_i, sure.n_m) == (4, 4)
+
+
+def test_the_other_way_round_is_no_evidence_and_the_interval_is_negative():
+    sure = compare([10.0, 11.0, 12.0], [1.0, 2.0, 3.0])
+    assert sure.p > 0.9
+    assert sure.high < 0
+
+
+def test_the_text_is_the_same_every_render_and_overlapping_lines_are_not_sure():
+    rng = np.random.default_rng(3)
+    c_i, c_m = rng.lognormal(0, 1, 6), rng.lognormal(0.1, 1, 6)
+    a, b = compare(c_i, c_m), compare(c_i, c_m)
+    assert a == b and a.text() == b.text()
+    assert a.p > 0.05 and a.low < 0 < a.high
+
+
+def test_too_few_or_non_finite_trials_are_no_comparison():
+    assert compare([1.0], [2.0, 3.0]) is None
+    assert compare([1.0, np.nan], [2.0, 3.0]) is None
+    assert compare([1.0, 2.0, np.inf], [2.0, 3.0]).n_i == 2
