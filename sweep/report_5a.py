@@ -155,7 +155,15 @@ def figure_5a(ctx: Context) -> str:
         + lines_table([x for x in succ.values() if x is not None], {}, "balanced")
     )
     pairs = comparisons(cost, cells, one)
-    return text + "\n\n" + _two_by_two_text(cells) + "\n\n" + _comparisons_text(pairs)
+    return (
+        text
+        + "\n\n"
+        + _two_by_two_text(cells)
+        + "\n\n"
+        + report_stats.how_sure_text(
+            pairs, note="; the paper's ~20 % margin is one that a few trials may not show"
+        )
+    )
 
 
 def comparisons(cost: dict, cells: dict, one: dict) -> list[tuple[str, object, object]]:
@@ -170,46 +178,6 @@ def comparisons(cost: dict, cells: dict, one: dict) -> list[tuple[str, object, o
     if "vip-i" in one and "vip-m" in one:
         out.append(("one policy a batch (defaults)", one["vip-i"][1], one["vip-m"][1]))
     return out
-
-
-def _comparisons_text(pairs: list) -> str:
-    rows = []
-    for what, x_i, x_m in pairs:
-        sure = report_stats.compare(x_i.per_trial, x_m.per_trial)
-        if sure is None:
-            rows.append([what, x_i.name, x_m.name, "-", "-", "-", "fewer than 2 trials"])
-            continue
-        rows.append(
-            [
-                what,
-                f"`{x_i.name}` {num(sure.median_i)} ({sure.n_i})",
-                f"`{x_m.name}` {num(sure.median_m)} ({sure.n_m})",
-                f"{100 * sure.margin:.1f} %",
-                f"[{100 * sure.low:.1f}, {100 * sure.high:.1f}] %",
-                f"{sure.p:.2g}",
-                "yes" if sure.p < 0.05 else "not yet",
-            ]
-        )
-    level = f"{100 * report_stats.LEVEL:.0f} %"
-    return (
-        "I against M, how sure (`sweep.report_stats`): the margin (C_M - C_I) / |C_M| of the "
-        f"median final costs, its {level} bootstrap interval (each line's trials resampled "
-        "on their own), and a one-sided Mann-Whitney U test of I's final costs being lower "
-        "than M's (p; the paper's ~20 % margin is one that this many trials may not show). "
-        "Median (trials) in the line columns.\n\n"
-        + table(
-            [
-                "comparison",
-                "I",
-                "M",
-                "margin",
-                f"{level} interval",
-                "p (I lower)",
-                "p < 0.05",
-            ],
-            rows,
-        )
-    )
 
 
 def _two_by_two_text(cells: dict) -> str:

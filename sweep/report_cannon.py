@@ -9,6 +9,7 @@ import shutil
 import numpy as np
 
 from sweep import report_plots as plots
+from sweep import report_stats
 from sweep.density_figures import EXPERIMENT as FIGURES_EXPERIMENT
 from sweep.report_lines import (
     PAPER_FIG3,
@@ -213,7 +214,20 @@ def target_weights(ctx: Context) -> str:
         "each projection's default: VIP-I `model`, VIP-M `v`; the paper's literal reading "
         "(Section 4.2) is `v` for both.\n\n"
         + table(["", "target_weights=v", "target_weights=model"], rows)
+        + "\n\n"
+        + report_stats.how_sure_text(_pairs(cells), what="final distances")
     )
+
+
+def _pairs(cells: dict) -> list:
+    """The 2x2's I-against-M comparisons: each projection's default, then each column."""
+    wanted = [("defaults (I model, M v)", "model", "v"), ("both v", "v", "v")]
+    wanted.append(("both model", "model", "model"))
+    return [
+        (what, cells[("vip-i", tw_i)], cells[("vip-m", tw_m)])
+        for what, tw_i, tw_m in wanted
+        if ("vip-i", tw_i) in cells and ("vip-m", tw_m) in cells
+    ]
 
 
 def sweep_heatmaps(ctx: Context) -> str:

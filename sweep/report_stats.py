@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
+from sweep.report_lines import num, table
+
 N_BOOT = 10_000
 LEVEL = 0.9
 
@@ -80,4 +82,45 @@ def compare(
         float(high),
         float(p),
         level,
+    )
+
+
+def how_sure_text(pairs: list, what: str = "final costs", note: str = "") -> str:
+    """The report's table of ``(comparison, I line, M line)`` pairs (``sweep.report_lines.Line``,
+    compared on ``per_trial``); ``note`` follows the test's description."""
+    rows = []
+    for name, x_i, x_m in pairs:
+        sure = compare(x_i.per_trial, x_m.per_trial)
+        if sure is None:
+            rows.append([name, x_i.name, x_m.name, "-", "-", "-", "fewer than 2 trials"])
+            continue
+        rows.append(
+            [
+                name,
+                f"`{x_i.name}` {num(sure.median_i)} ({sure.n_i})",
+                f"`{x_m.name}` {num(sure.median_m)} ({sure.n_m})",
+                f"{100 * sure.margin:.1f} %",
+                f"[{100 * sure.low:.1f}, {100 * sure.high:.1f}] %",
+                f"{sure.p:.2g}",
+                "yes" if sure.p < 0.05 else "not yet",
+            ]
+        )
+    level = f"{100 * LEVEL:.0f} %"
+    return (
+        "I against M, how sure (`sweep.report_stats`): the margin (C_M - C_I) / |C_M| of the "
+        f"median {what}, its {level} bootstrap interval (each line's trials resampled "
+        f"on their own), and a one-sided Mann-Whitney U test of I's {what} being lower "
+        f"than M's (p{note}). Median (trials) in the line columns.\n\n"
+        + table(
+            [
+                "comparison",
+                "I",
+                "M",
+                "margin",
+                f"{level} interval",
+                "p (I lower)",
+                "p < 0.05",
+            ],
+            rows,
+        )
     )

@@ -43,3 +43,31 @@ def test_too_few_or_non_finite_trials_are_no_comparison():
     assert compare([1.0], [2.0, 3.0]) is None
     assert compare([1.0, np.nan], [2.0, 3.0]) is None
     assert compare([1.0, 2.0, np.inf], [2.0, 3.0]).n_i == 2
+
+
+def _line(name, finals):
+    from sweep.report_lines import Line
+
+    f = np.asarray(finals, dtype=float)
+    q = tuple(np.percentile(f, [50, 25, 75]))
+    return Line(name, np.arange(2), {}, q, f.size, f.size, "b", 1.0, [], per_trial=f)
+
+
+def test_the_cannon_2x2_compares_the_defaults_and_each_column():
+    from sweep.report_cannon import _pairs
+    from sweep.report_stats import how_sure_text
+
+    cells = {
+        ("vip-i", "model"): _line("I model", [0.05, 0.06, 0.07]),
+        ("vip-i", "v"): _line("I v", [0.2, 0.3, 0.4]),
+        ("vip-m", "v"): _line("M v", [0.4, 0.5, 0.6]),
+    }
+    pairs = _pairs(cells)  # "both model" needs VIP-M with model: not there
+    assert [(w, i.name, m.name) for w, i, m in pairs] == [
+        ("defaults (I model, M v)", "I model", "M v"),
+        ("both v", "I v", "M v"),
+    ]
+    text = how_sure_text(pairs, what="final distances")
+    row = next(r for r in text.splitlines() if r.startswith("| defaults"))
+    sure = compare([0.05, 0.06, 0.07], [0.4, 0.5, 0.6])
+    assert f"| {100 * sure.margin:.1f} % |" in row and f"| {sure.p:.2g} |" in row
