@@ -30,10 +30,15 @@ import yaml
 import plants
 from plants.push_recovery import episode_cost
 from sweep import tracking
-from sweep.meshcat_html import play_in_turn
+from sweep.meshcat_html import aim_camera, play_in_turn
 from sweep.report_data import StoreReader
 
 ROLE = "figure6"
+# The 2-D view of the Meshcat page: from the side (looking along +y), centred on the robot's
+# middle; z from -0.1 m (below the foot) to 1.9 m (above the head), x from -1.2 m to 1.6 m
+# (it falls forward), widened by Meshcat to the browser window's shape.
+VIEW_CENTRE = (0.2, 0.0, 0.9)
+VIEW_BOUNDS = {"xmin": -1.4, "xmax": 1.4, "ymin": -1.0, "ymax": 1.0}
 
 
 def finished_with_policy_means(reader: StoreReader, experiment: str):
@@ -168,9 +173,8 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vi
         pages = []
         for ax, i in zip(axes[0], picks, strict=True):
             meshcat = Meshcat()  # a local server, only to record the animation
-            meshcat.Set2dRenderMode(
-                RigidTransform([0.2, -3.0, 0.9]), xmin=-1.2, xmax=1.6, ymin=-0.9, ymax=1.0
-            )
+            x, y, z = VIEW_CENTRE
+            meshcat.Set2dRenderMode(RigidTransform([x, y - 3.0, z]), **VIEW_BOUNDS)
             sim, rollout = simulate(plant, contexts[i], means[i], meshcat)
             draw_sticks(ax, sim, "four_link", rollout, plant.pushes(contexts[i]))
             cost = float(episode_cost(rollout.fall_time, rollout.effort))
@@ -191,6 +195,7 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vi
             )
         html = Path(tmp) / "figure6_four_link.html"
         page, windows = play_in_turn(pages)
+        page = aim_camera(page, VIEW_CENTRE)  # StaticHtml leaves the target at the origin
         html.write_text(page)
         for push, (start, end) in zip(summary["pushes"], windows, strict=True):
             push.update(html=html.name, play=[start, end])

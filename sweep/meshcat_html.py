@@ -16,6 +16,14 @@ than playing a wrong picture. Only the first page's static commands are kept (th
 others' differ only in the poses they were left at, which the recording overrides).
 MLflow's artifact view shows HTML in a sandboxed frame, so the page must stay
 self-contained: a shared script file would not load there.
+
+:func:`aim_camera` adds what ``StaticHtml`` leaves out: the camera's target. Meshcat's
+orbit controls turn the camera to face its target on every frame, and the target is the
+world origin unless a ``set_target`` command says otherwise; Drake's
+``Meshcat.SetCameraTarget`` sends one to a live browser but ``StaticHtml`` does not record
+it. So a page recorded after ``Set2dRenderMode`` with the camera raised to the body's middle
+looked at the foot instead: the upper half of the 4-link robot was cut off (measured in
+headless Chromium; ``tests/test_meshcat_html.py`` projects a point of the scene).
 """
 
 from __future__ import annotations
@@ -35,6 +43,30 @@ def _decode(match: re.Match) -> dict:
 def commands(html: str) -> list[dict]:
     """The scene commands embedded in a ``StaticHtml`` page, in order."""
     return [_decode(m) for m in _COMMAND.finditer(html)]
+
+
+def _script(command: dict) -> str:
+    """One command as the page's own kind of statement (a ``data:`` fetch, then handled)."""
+    data = base64.b64encode(msgpack.packb(command, use_bin_type=True)).decode()
+    return (
+        f'\nfetch("data:application/octet-binary;base64,{data}")\n'
+        "    .then(res => res.arrayBuffer())\n"
+        "    .then(buffer => viewer.handle_command_bytearray(new Uint8Array(buffer)));\n"
+    )
+
+
+def aim_camera(html: str, target_in_world) -> str:
+    """The page with its camera turned to ``target_in_world`` (x, y, z; Drake's z up).
+
+    Meshcat's three.js scene has y up, so the target is sent as (x, z, -y), as Drake's
+    ``SetCameraTarget`` does. The command goes after the page's last one.
+    """
+    x, y, z = (float(v) for v in target_in_world)
+    found = list(_COMMAND.finditer(html))
+    if not found:
+        raise ValueError("aim_camera: not a Meshcat StaticHtml page (no scene commands)")
+    end = html.index(";", found[-1].end()) + 1  # the end of the last command's statement
+    return html[:end] + _script({"type": "set_target", "value": [x, z, -y]}) + html[end:]
 
 
 def _animation(html: str, name: str) -> tuple[re.Match, dict]:

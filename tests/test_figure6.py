@@ -293,3 +293,5 @@ def test_one_page_plays_the_drawn_pushes_in_turn_and_a_new_run_supersedes_the_ol
         k["time"] for a in animation["animations"] for t in a["clip"]["tracks"] for k in t["keys"]
     )
     assert last / fps == pytest.approx(second_end + 1.0)  # the second part, then its pause
+    # the camera faces the robot's middle, not the foot (StaticHtml leaves out the target)
+    assert commands(page)[-1] == {"type": "set_target", "value": [0.2, 0.9, -0.0]}

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sweep.meshcat_html import commands, play_in_turn
+from sweep.meshcat_html import aim_camera, commands, play_in_turn
 
 
 def _page(heights, path="/drake/box", fps=64.0, first=0, extra=None) -> str:
@@ -91,3 +91,62 @@ def test_chromium_plays_the_joined_page_for_as_long_as_its_parts(tmp_path):
     # Meshcat's animator runs to the last key: the second part's end plus its held pause
     assert duration == pytest.approx(windows[-1][1] + 1.0)
     assert windows == [(0.0, 1.0), (2.015625, 4.015625)]
+
+
+def _side_view_page(box_at) -> str:
+    """A StaticHtml page in Figure 6's 2-D mode: a camera 3 m in front of (0.2, 0, 0.9),
+    looking along +y, 2 m high, and one box at ``box_at``."""
+    from pydrake.geometry import Box, Meshcat
+    from pydrake.math import RigidTransform
+
+    meshcat = Meshcat()
+    meshcat.Set2dRenderMode(
+        RigidTransform([0.2, -3.0, 0.9]), xmin=-1.4, xmax=1.4, ymin=-1.0, ymax=1.0
+    )
+    meshcat.SetObject("/drake/box", Box(0.1, 0.1, 0.1))
+    meshcat.SetTransform("/drake/box", RigidTransform(list(box_at)))
+    return meshcat.StaticHtml()
+
+
+def test_aim_camera_adds_the_target_in_meshcats_y_up_frame_after_the_scene():
+    page = _side_view_page((0.2, 0.0, 1.7))
+    aimed = aim_camera(page, (0.2, 0.5, 0.9))
+    assert commands(aimed)[:-1] == commands(page)
+    assert commands(aimed)[-1] == {"type": "set_target", "value": [0.2, 0.9, -0.5]}
+    with pytest.raises(ValueError, match="not a Meshcat StaticHtml page"):
+        aim_camera("<html></html>", (0, 0, 0))
+
+
+# Where the box lands on the screen: normalised device coordinates, -1..1 on each axis.
+_BOX_ON_SCREEN = """(() => {
+  if (typeof viewer === 'undefined' || !viewer.scene_tree) return null;
+  const drake = viewer.scene_tree.children['drake'];
+  if (!drake || !drake.children['box'] || viewer.controls.target.lengthSq() === 0) return null;
+  viewer.controls.update();  // what each rendered frame does first
+  viewer.scene.updateMatrixWorld(true);
+  const v = new MeshCat.THREE.Vector3();
+  drake.children['box'].object.getWorldPosition(v);
+  v.project(viewer.camera);
+  return [v.x, v.y];
+})()"""
+
+
+def test_chromium_shows_a_point_near_the_top_of_the_aimed_view_where_it_belongs(tmp_path):
+    """Figure 6's view spans z 0.9 +- 1 m, so a point at z = 1.7 m (the head) is drawn at
+    0.8 of the half height above the middle. Without ``aim_camera`` the camera faces the
+    origin and that point is off the top of the screen."""
+    from tests.headless_chromium import CHROMIUM, Chromium
+
+    if CHROMIUM is None:
+        pytest.skip("needs Debian's chromium")
+    path = tmp_path / "aimed.html"
+    path.write_text(aim_camera(_side_view_page((0.2, 0.0, 1.7)), (0.2, 0.0, 0.9)))
+    browser = Chromium(tmp_path)
+    try:
+        where = browser.evaluate(path.as_uri(), _BOX_ON_SCREEN, lambda v: v is not None, 60)
+    finally:
+        browser.stop()
+    assert where is not None, "the page never showed the box with its camera aimed"
+    x, y = where
+    assert y == pytest.approx(0.8, abs=0.02)
+    assert -1 < x < 1
