@@ -97,7 +97,7 @@ def relocate(store) -> int:
 
 def slim(src, dst) -> dict:
     """Copy the store ``src`` to ``dst`` without per-trial metric histories and without the
-    artifacts of deleted runs; sizes in bytes."""
+    artifacts and metric histories of deleted runs; sizes in bytes."""
     src, dst = Path(src).resolve(), Path(dst).resolve()
     if not (src / "mlflow.db").is_file():
         raise FileNotFoundError(f"no MLflow store at {src} (no mlflow.db)")
@@ -116,7 +116,13 @@ def slim(src, dst) -> dict:
             KEEP,
         ).rowcount
         # deleted runs (withdrawn claims, superseded figure6 runs) stay rows, as MLflow keeps
-        # them, but their artifacts are not worth shipping (a figure6 run holds ~9 MB)
+        # them, but their artifacts and metric histories are not worth shipping (a figure6
+        # run holds ~9 MB; each withdrawn point claim keeps its point's curves, which were a
+        # third of the metric rows at the end of 2026-12-18). Their latest values stay.
+        deleted += con.execute(
+            "DELETE FROM metrics WHERE run_uuid IN "
+            "(SELECT run_uuid FROM runs WHERE lifecycle_stage = 'deleted')"
+        ).rowcount
         gone = [
             r for (r,) in con.execute("SELECT run_uuid FROM runs WHERE lifecycle_stage = 'deleted'")
         ]

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import sqlite3
 
 import numpy as np
 import pytest
@@ -273,6 +274,8 @@ def test_a_slim_copy_renders_the_same_report_and_points_at_itself(store, tmp_pat
     doomed = client.create_run("1").info.run_id  # a deleted run with an artifact
     (tmp_path / "big.txt").write_text("x" * 1000)
     client.log_artifact(doomed, str(tmp_path / "big.txt"))
+    for step in range(3):
+        client.log_metric(doomed, "median_cost", 10.0 - step, step=step)
     client.delete_run(doomed)
     assert list(source.glob(f"mlruns/*/{doomed}"))
     store = source
@@ -280,6 +283,13 @@ def test_a_slim_copy_renders_the_same_report_and_points_at_itself(store, tmp_pat
     sizes = slim(store, tmp_path / "results")
     assert sizes["artifact_dirs_dropped"] == 1
     assert not list((tmp_path / "results").glob(f"mlruns/*/{doomed}"))
+    with sqlite3.connect(tmp_path / "results" / "mlflow.db") as con:  # its history too
+        assert con.execute(
+            "SELECT count(*) FROM metrics WHERE run_uuid = ?", (doomed,)
+        ).fetchone() == (0,)
+        assert con.execute(
+            "SELECT count(*) FROM runs WHERE run_uuid = ?", (doomed,)
+        ).fetchone() == (1,)
     assert sizes["rows_deleted"] > 0 and sizes["after"] < sizes["before"]
     reader = StoreReader(tmp_path / "results")
     runs = tracking.search(reader.client, ["1", "2"], "tags.`vip.role` = 'trial'")
