@@ -94,15 +94,16 @@ def test_chromium_plays_the_joined_page_for_as_long_as_its_parts(tmp_path):
 
 
 def _side_view_page(box_at) -> str:
-    """A StaticHtml page in Figure 6's 2-D mode: a camera 3 m in front of (0.2, 0, 0.9),
-    looking along +y, 2 m high, and one box at ``box_at``."""
+    """A StaticHtml page in Figure 6's 2-D mode (``sweep.figure6``'s view: a camera 3 m in
+    front of (0.2, 0, 0.9), looking along +y, 2 m high) and one box at ``box_at``."""
     from pydrake.geometry import Box, Meshcat
     from pydrake.math import RigidTransform
 
+    from sweep.figure6 import VIEW_BOUNDS, VIEW_CENTRE
+
+    x, y, z = VIEW_CENTRE
     meshcat = Meshcat()
-    meshcat.Set2dRenderMode(
-        RigidTransform([0.2, -3.0, 0.9]), xmin=-1.4, xmax=1.4, ymin=-1.0, ymax=1.0
-    )
+    meshcat.Set2dRenderMode(RigidTransform([x, y - 3.0, z]), **VIEW_BOUNDS)
     meshcat.SetObject("/drake/box", Box(0.1, 0.1, 0.1))
     meshcat.SetTransform("/drake/box", RigidTransform(list(box_at)))
     return meshcat.StaticHtml()
