@@ -27,6 +27,12 @@
 # direction (neighbouring directions lie 1-2 standard deviations apart, a direction's
 # noise about 0.2): does learning from the other directions' samples hold VIP back?
 # It differs from "VIP-I sigma2 0.002 one policy a batch" in that alone.
+# "4 directions" (ours, a diagnostic): the plant's first 4 of the 16 push directions only
+# (n_forces 4 draws the same first rows from force_seed), so each direction gets 15,000 of
+# the 60,000 episodes, as the single-push runs that learned 25 N s (four_link_sigma.yaml),
+# and N = 1000 keeps about 250 samples of each. Does VIP learn several directions at once
+# when each gets a single push's budget? It differs from "VIP-I sigma2 0.002 one policy a
+# batch" in that alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -67,4 +73,9 @@ variants:
   VIP-I sigma2 0.002 one policy a batch N 10000:
     projection: I
     hyper: {init_action_var: 0.002, N: 10000}
+    sweep: {budget.situations_per_batch: [1]}
+  VIP-I sigma2 0.002 one policy a batch 4 directions:
+    projection: I
+    hyper: {init_action_var: 0.002}
+    plant: {options: {n_forces: 4}}
     sweep: {budget.situations_per_batch: [1]}

@@ -211,13 +211,14 @@ def figure_5b(ctx: Context) -> str:
 
 
 def counts_table(counts: dict[str, list[dict]], command: str) -> str:
-    """The exact counts at the 16 nominal pushes, a row per line, with what made them."""
+    """The exact counts at the nominal pushes, a row per line, with what made them."""
     rows = [[label, count_text(c), ", ".join(str(r["balanced"]) for r in c)]
             for label, c in counts.items()]  # fmt: skip
     return (
-        "Counted: each finished trial's final policy mean simulated once at each of the 16 "
-        f"nominal pushes (no noise; {command}):\n\n"
-        + table(["line", "balanced of the 16, median [min, max] over trials", "per trial"], rows)
+        "Counted: each finished trial's final policy mean simulated once at each of its "
+        "plant's nominal pushes (no noise; the 16 directions, or fewer where a line's "
+        f"`n_forces` says so; {command}):\n\n"
+        + table(["line", "balanced, median [min, max] over trials", "per trial"], rows)
     )
 
 
