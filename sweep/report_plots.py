@@ -9,7 +9,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-COLORS = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+# tab10 first (every figure with up to 10 lines keeps its colours), then tab20's light
+# shades, so that figures with more lines do not repeat a colour
+COLORS = list(plt.get_cmap("tab10").colors) + list(plt.get_cmap("tab20").colors[1::2])
+# Legend labels longer than this (characters, at fontsize 6.5) are wider than one of two
+# side-by-side panels, so curves_figure stacks the panels instead.
+LONG_LABEL = 95
 
 
 def band(ax, episodes, agg, label, style="-", color=None):
@@ -26,11 +31,18 @@ def _colour(label: str, palette: dict) -> str:
 
 def curves_figure(panels: list[dict], title: str):
     """``panels``: ``{"ylabel", "lines": [(episodes, agg, label, style)], "log": bool,
-    "xlog": bool}``; one axes each, side by side, the legends below the axes."""
+    "xlog": bool}``; one axes each, side by side (stacked when a legend label is too
+    long for half the width), the legends below the axes."""
     panels = [p for p in panels if p["lines"]]
     n = len(panels)
     n_lines = max(len(p["lines"]) for p in panels)
-    fig, axes = plt.subplots(1, n, figsize=(6.2 * n, 4.4 + 0.28 * n_lines), squeeze=False)
+    longest = max(len(label) for p in panels for _, _, label, _ in p["lines"])
+    if n > 1 and longest > LONG_LABEL:
+        # side by side, long legends run into each other: stack the panels, full width each
+        fig, axes = plt.subplots(n, 1, figsize=(11.0, n * (4.0 + 0.2 * n_lines)), squeeze=False)
+        axes = axes.T
+    else:
+        fig, axes = plt.subplots(1, n, figsize=(6.2 * n, 4.4 + 0.28 * n_lines), squeeze=False)
     palette: dict = {}
     for ax, panel in zip(axes[0], panels, strict=True):
         for episodes, agg, label, style in panel["lines"]:

@@ -436,3 +436,27 @@ def test_an_empty_point_run_of_an_older_key_is_not_a_second_point(store, tmp_pat
     a = Point("e", "not run", "X", "vip-i", {}, 3, [], [], [], [], False)
     assert len(current_points([a, b])) == 1
     assert current_points([a, b])[0] is b
+
+
+def test_curves_with_long_legends_stack_their_panels_and_do_not_repeat_colours():
+    """Side by side, two panels' long legends ran into each other (Figure 5b-start's 11
+    lines); stacked, each legend has the figure's width, and 13 lines get 13 colours."""
+    from sweep.report_plots import LONG_LABEL, curves_figure
+
+    episodes = np.arange(0, 601, 300)
+    agg = {"median": np.ones(3), "q25": np.ones(3), "q75": np.ones(3)}
+
+    def panels(label_length, n_lines):
+        labels = [f"{k:02d}" + "x" * (label_length - 2) for k in range(n_lines)]
+        lines = [(episodes, agg, label, "-") for label in labels]
+        return [{"ylabel": "a", "lines": lines}, {"ylabel": "b", "lines": lines}]
+
+    short = curves_figure(panels(LONG_LABEL - 10, 3), "short")
+    (a, b) = short.axes[:2]
+    assert a.get_position().y0 == pytest.approx(b.get_position().y0)  # side by side
+    assert a.get_position().x1 < b.get_position().x0
+    long = curves_figure(panels(LONG_LABEL + 10, 13), "long")
+    (a, b) = long.axes[:2]
+    assert a.get_position().y0 > b.get_position().y1  # stacked, the first on top
+    colours = {line.get_color() for line in a.get_lines()}
+    assert len(colours) == 13
