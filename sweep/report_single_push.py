@@ -214,7 +214,14 @@ START_NOTE = (
     'policy"); the others draw 30 situations a batch. "flat Sigma_0" (ours): '
     "Algorithm 1's `Sigma_0` at the identity (the paper: \"almost flat in the action "
     "space\") with VIP-diag's fixed spread apart from it (`sigma2_action: 0.002`); the "
-    "other VIP lines tie the two (`init_action_var` is both)."
+    'other VIP lines tie the two (`init_action_var` is both). "local" (ours): `Sigma_0` '
+    "on the standardised push at 0.05 instead of 1 (`init_state_var`), so the weights keep "
+    'to the push\'s own direction. "N 3000", "N 10000" (ours): the history window raised '
+    'from 1000 (about 60 samples of each of the 16 directions) to 3000 and 10000. "4 '
+    'directions" (ours): the first 4 of the 16 push directions only (`n_forces: 4`), so '
+    "each gets 15,000 of the 60,000 episodes, a single push's budget (the spread "
+    'diagnostic above), and the count below is of 4. Each of these differs from "VIP-I '
+    'sigma2 0.002 one policy a batch" in that alone.'
 )
 
 
