@@ -33,6 +33,12 @@
 # and N = 1000 keeps about 250 samples of each. Does VIP learn several directions at once
 # when each gets a single push's budget? It differs from "VIP-I sigma2 0.002 one policy a
 # batch" in that alone.
+# "1 direction" (ours, a diagnostic beside "4 directions"): the first direction only, with
+# Figure 5b's noise, for 15,000 episodes (one direction's share of "4 directions"): the
+# single push of four_link_sigma.yaml (which learned 25 N s in 15,000 episodes) with the
+# +-2.5 N s noise on every component. Is it the noise, or the other directions, that a
+# direction's 15,000 episodes do not overcome? It differs from "4 directions" in n_forces
+# and the budget.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -79,3 +85,8 @@ variants:
     hyper: {init_action_var: 0.002}
     plant: {options: {n_forces: 4}}
     sweep: {budget.situations_per_batch: [1]}
+  VIP-I sigma2 0.002 one policy a batch 1 direction:
+    projection: I
+    hyper: {init_action_var: 0.002}
+    plant: {options: {n_forces: 1}}
+    sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}

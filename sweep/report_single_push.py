@@ -221,7 +221,9 @@ START_NOTE = (
     'directions" (ours): the first 4 of the 16 push directions only (`n_forces: 4`), so '
     "each gets 15,000 of the 60,000 episodes, a single push's budget (the spread "
     'diagnostic above), and the count below is of 4. Each of these differs from "VIP-I '
-    'sigma2 0.002 one policy a batch" in that alone.'
+    'sigma2 0.002 one policy a batch" in that alone. "1 direction" (ours): the first '
+    "direction alone with Figure 5b's noise, for 15,000 episodes (one direction's share of "
+    '"4 directions"; its count is of 1).'
 )
 
 
