@@ -39,6 +39,10 @@
 # +-2.5 N s noise on every component. Is it the noise, or the other directions, that a
 # direction's 15,000 episodes do not overcome? It differs from "4 directions" in n_forces
 # and the budget.
+# "renormalised" (ours): the plant option renormalise (plants.four_link), the other reading
+# of "we always normalized the force vector F, such that |F| = 25 Ns": the noise turns the
+# push and |F| stays 25 N s, where the lines above add it after the normalisation (|F| about
+# 20-30 N s). "1 direction renormalised" differs from "1 direction" in that alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -89,4 +93,9 @@ variants:
     projection: I
     hyper: {init_action_var: 0.002}
     plant: {options: {n_forces: 1}}
+    sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}
+  VIP-I sigma2 0.002 one policy a batch 1 direction renormalised:
+    projection: I
+    hyper: {init_action_var: 0.002}
+    plant: {options: {n_forces: 1, renormalise: true}}
     sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}

@@ -16,6 +16,11 @@ Contexts: ``n_forces = 16`` fixed directions (drawn once with ``force_seed``) as
     perturbed"). Positive only, as for the 2-link robot (``0 <= F``): backward pushes would
     meet the heel's 0.05 m of support, which no strategy can use against 25 N s.
     ``n_forces=None`` draws a fresh direction for every episode.
+    ``renormalise=True`` is the other reading of "we always normalized the force vector
+    F, such that |F| = 25 Ns": the noise is added first and the sum scaled back to
+    ``force_norm``, so that the noise turns the direction and every push is 25 N s.
+    Decision: off by default (every stored result); with it off, ``|F|`` of a noisy push
+    ranges over about 20-30 N s, and the pushes above 25 N s are the hardest on this robot.
 Movement plan: 6 via-points and an onset delay -> 39 parameters (the paper's count; see
     :mod:`plants.push_recovery`).
 Time step: 5 ms (the 2-link robot's 10 ms would need gains too low for the light shank:
@@ -83,6 +88,7 @@ class FourLinkPushRecovery(PushRecoveryPlant):
         effort_dt: float = 0.1,
         start_kp: float | None = None,
         start_kd: float | None = None,
+        renormalise: bool = False,
     ):
         name = type(self).__name__
         if n_forces is not None and not (isinstance(n_forces, int) and n_forces >= 1):
@@ -92,7 +98,12 @@ class FourLinkPushRecovery(PushRecoveryPlant):
         for key, value in (("force_norm", force_norm), ("force_noise", force_noise)):
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} option {key} must be a number >= 0, got {value!r}")
+        if not isinstance(renormalise, bool):
+            raise ValueError(
+                f"{name} option renormalise must be true or false, got {renormalise!r}"
+            )
         super().__init__(dt=dt, effort_dt=effort_dt, start_kp=start_kp, start_kd=start_kd)
+        self.renormalise = renormalise
         self.n_forces, self.force_seed = n_forces, int(force_seed)
         self.force_norm, self.force_noise = float(force_norm), float(force_noise)
         self.forces = (
@@ -104,13 +115,18 @@ class FourLinkPushRecovery(PushRecoveryPlant):
         self.context_high = np.full(4, self.force_norm + self.force_noise)
 
     def sample_contexts(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        """``n`` push vectors: one of the fixed forces (or a fresh one) plus the noise."""
+        """``n`` push vectors: one of the fixed forces (or a fresh one) plus the noise
+        (scaled back to ``force_norm`` if ``renormalise``)."""
         n = int(n)
         if self.forces is None:
             base = self.force_norm * random_directions(n, rng)
         else:
             base = self.forces[rng.integers(len(self.forces), size=n)]
-        return base + rng.uniform(-self.force_noise, self.force_noise, size=(n, 4))
+        pushes = base + rng.uniform(-self.force_noise, self.force_noise, size=(n, 4))
+        if self.renormalise:
+            norm = np.linalg.norm(pushes, axis=1, keepdims=True)
+            pushes = self.force_norm * pushes / np.maximum(norm, 1e-12)
+        return pushes
 
     def pushes(self, context: np.ndarray):
         return [

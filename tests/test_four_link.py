@@ -36,6 +36,22 @@ def test_sixteen_fixed_forces_of_norm_25_plus_noise(four):
     np.testing.assert_allclose(np.linalg.norm(c, axis=1), 25.0)
 
 
+def test_renormalise_turns_the_push_and_keeps_its_size():
+    """The other reading of "we always normalized F": noise first, then |F| = 25 N s. By
+    default the noisy pushes' sizes spread around 25 N s; renormalised they are all 25,
+    and each still lies near its own nominal direction."""
+    plain = plants.make("four_link")
+    turned = plants.make("four_link", renormalise=True)
+    c0 = plain.sample_contexts(500, np.random.default_rng(3))
+    c1 = turned.sample_contexts(500, np.random.default_rng(3))
+    assert np.ptp(np.linalg.norm(c0, axis=1)) > 3.0
+    np.testing.assert_allclose(np.linalg.norm(c1, axis=1), 25.0)
+    np.testing.assert_allclose(c1, 25.0 * c0 / np.linalg.norm(c0, axis=1, keepdims=True))
+    np.testing.assert_array_equal(turned.forces, plain.forces)  # the nominal pushes
+    with pytest.raises(ValueError, match="renormalise"):
+        plants.make("four_link", renormalise="yes")
+
+
 def test_upright_without_push_costs_nothing(four):
     r = four.evaluate(np.zeros((1, 4)), np.full((1, 39), 0.5))
     assert r.success[0] == 1.0 and r.cost[0] == pytest.approx(0.0, abs=1e-6)
