@@ -66,13 +66,20 @@ def pick_trial(reader: StoreReader, experiment: str, learner: str = "vip-i"):
             learners[parent_id] = reader.client.get_run(parent_id).data.params.get("learner")
         if learners[parent_id] != learner:
             continue
-        m = run.data.metrics
-        key = (-m.get("final_success", 0.0), m.get("final_cost", np.inf))
+        key = trial_rank(run.data.metrics, len(result["policy_means"]["contexts"]))
         if best is None or key < best[0]:
             best = (key, run, result)
     if best is None:
         raise LookupError(f"no finished {learner} trial of {experiment!r} logged its policy means")
     return best[1], best[2]
+
+
+def trial_rank(metrics: dict, n_pushes: int) -> tuple:
+    """Sort key of :func:`pick_trial`, best first: the most nominal pushes (Figure 6 shows
+    the strategies for several directions, so a line that learned 1 or 4 of them, as the
+    diagnostics of ``four_link_fig5b_start``, comes after the lines of 16), then the
+    highest final success, then the lowest final cost."""
+    return (-n_pushes, -metrics.get("final_success", 0.0), metrics.get("final_cost", np.inf))
 
 
 def pick_pushes(contexts: np.ndarray, n: int) -> list[int]:

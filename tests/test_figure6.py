@@ -295,3 +295,14 @@ def test_one_page_plays_the_drawn_pushes_in_turn_and_a_new_run_supersedes_the_ol
     assert last / fps == pytest.approx(second_end + 1.0)  # the second part, then its pause
     # the camera faces the robot's middle, not the foot (StaticHtml leaves out the target)
     assert commands(page)[-1] == {"type": "set_target", "value": [0.2, 0.9, -0.0]}
+
+
+def test_figure_6_prefers_the_trials_that_learned_the_most_pushes():
+    """A 1-direction diagnostic with a lower cost must not displace the 16-push lines."""
+    from sweep.figure6 import trial_rank
+
+    one = trial_rank({"final_success": 0.25, "final_cost": 21_850.0}, 1)
+    sixteen = trial_rank({"final_success": 0.125, "final_cost": 25_400.0}, 16)
+    better = trial_rank({"final_success": 0.125, "final_cost": 25_000.0}, 16)
+    assert sorted([one, sixteen, better]) == [better, sixteen, one]
+    assert trial_rank({}, 16) > better  # no metrics: last among its kind
