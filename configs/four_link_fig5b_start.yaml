@@ -43,6 +43,11 @@
 # of "we always normalized the force vector F, such that |F| = 25 Ns": the noise turns the
 # push and |F| stays 25 N s, where the lines above add it after the normalisation (|F| about
 # 20-30 N s). "1 direction renormalised" differs from "1 direction" in that alone.
+# "20 N s" and "15 N s" (ours, a diagnostic of the push size): the N 3000 line with
+# force_norm 20 or 15 (the +-2.5 N s noise kept), where the stiff start plan alone holds
+# 0 of the 16 nominal pushes at either (at 10 N s 4 of 16). On our robot 25 N s needs the
+# torque limits (docs/FEASIBILITY.md): does VIP learn the 16 directions at once when the
+# pushes leave it some margin? Each differs from "N 3000" in force_norm alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -99,3 +104,13 @@ variants:
     hyper: {init_action_var: 0.002}
     plant: {options: {n_forces: 1, renormalise: true}}
     sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}
+  VIP-I sigma2 0.002 one policy a batch N 3000 20 N s:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000}
+    plant: {options: {force_norm: 20.0}}
+    sweep: {budget.situations_per_batch: [1]}
+  VIP-I sigma2 0.002 one policy a batch N 3000 15 N s:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000}
+    plant: {options: {force_norm: 15.0}}
+    sweep: {budget.situations_per_batch: [1]}

@@ -14,7 +14,7 @@ and end in ``figure6.json``, :mod:`sweep.meshcat_html`), all logged to MLflow as
 out of the committed store. Decision: the pushes drawn are those with the
 largest share on the shank, the thigh, the trunk and the arms in turn (the most different
 directions), so that different strategies show if there are any. It also counts, for every
-finished trial, how many of the 16 pushes its final policy balances
+finished trial, how many of its nominal pushes (16 on Figure 5b's plant) its final policy balances
 (:func:`balanced_at_the_end`), which the report states beside the curve's estimate.
 """
 
@@ -108,10 +108,11 @@ def plant_of_point(params: dict):
 
 
 def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[dict]]:
-    """Every finished trial's final policy mean simulated at each of the plant's 16 pushes.
+    """Every finished trial's final policy mean simulated at each of its plant's nominal
+    pushes (Figure 5b's 16; 4 or 1 on the diagnostics' plants with fewer ``n_forces``).
 
     The learning curve's balanced fraction is an estimate: each evaluation draws its 16
-    situations from the 16 directions with replacement, with their noise. This counts
+    situations from the nominal directions with replacement, with their noise. This counts
     exactly: the final policy's mean at each nominal push (no noise; the means a trial
     logs in its ``curve.json``, clipped to [0, 1] as the evaluation does), one simulation
     each. A push whose policy could not be
