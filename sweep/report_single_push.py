@@ -223,7 +223,11 @@ START_NOTE = (
     'diagnostic above), and the count below is of 4. Each of these differs from "VIP-I '
     'sigma2 0.002 one policy a batch" in that alone. "1 direction" (ours): the first '
     "direction alone with Figure 5b's noise, for 15,000 episodes (one direction's share of "
-    '"4 directions"; its count is of 1).'
+    '"4 directions"; its count is of 1); "1 direction renormalised" (ours): the same with '
+    "the plant's `renormalise: true` (the noise turns the push, |F| stays 25 N s). \"20 N "
+    's", "15 N s" (ours): "N 3000" at `force_norm` 20 or 15 (the +-2.5 N s noise kept), '
+    "where the stiff start plan alone holds none of the 16 nominal pushes; their counts are "
+    "at their own push size."
 )
 
 
