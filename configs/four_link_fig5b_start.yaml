@@ -48,6 +48,8 @@
 # 0 of the 16 nominal pushes at either (at 10 N s 4 of 16). On our robot 25 N s needs the
 # torque limits (docs/FEASIBILITY.md): does VIP learn the 16 directions at once when the
 # pushes leave it some margin? Each differs from "N 3000" in force_norm alone.
+# "20 N s no noise" (ours): "20 N s" with force_noise 0, the 16 nominal pushes exactly:
+# is it the 16 directions, or the noise around them, that VIP does not learn?
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -113,4 +115,9 @@ variants:
     projection: I
     hyper: {init_action_var: 0.002, N: 3000}
     plant: {options: {force_norm: 15.0}}
+    sweep: {budget.situations_per_batch: [1]}
+  VIP-I sigma2 0.002 one policy a batch N 3000 20 N s no noise:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000}
+    plant: {options: {force_norm: 20.0, force_noise: 0.0}}
     sweep: {budget.situations_per_batch: [1]}

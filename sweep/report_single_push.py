@@ -227,7 +227,7 @@ START_NOTE = (
     "the plant's `renormalise: true` (the noise turns the push, |F| stays 25 N s). \"20 N "
     's", "15 N s" (ours): "N 3000" at `force_norm` 20 or 15 (the +-2.5 N s noise kept), '
     "where the stiff start plan alone holds none of the 16 nominal pushes; their counts are "
-    "at their own push size."
+    'at their own push size; "20 N s no noise" (ours): "20 N s" with `force_noise: 0`.'
 )
 
 
