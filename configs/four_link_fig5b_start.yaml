@@ -45,7 +45,7 @@
 # 20-30 N s). "1 direction renormalised" differs from "1 direction" in that alone.
 # "20 N s" and "15 N s" (ours, a diagnostic of the push size): the N 3000 line with
 # force_norm 20 or 15 (the +-2.5 N s noise kept), where the stiff start plan alone holds
-# 0 of the 16 nominal pushes at either (at 10 N s 4 of 16). On our robot 25 N s needs the
+# 0 of the 16 nominal pushes at either (tests/test_four_link.py). On our robot 25 N s needs the
 # torque limits (docs/FEASIBILITY.md): does VIP learn the 16 directions at once when the
 # pushes leave it some margin? Each differs from "N 3000" in force_norm alone.
 # "20 N s no noise" (ours): "20 N s" with force_noise 0, the 16 nominal pushes exactly:

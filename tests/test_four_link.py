@@ -70,8 +70,9 @@ def test_lqr_recovers_small_pushes_and_fails_most_large_ones(four):
 
 def test_the_start_plan_with_stiffer_gains_holds_pushes_the_all_half_plan_does_not(four):
     """``start_kp``/``start_kd`` (ours): the upright hold with Kp at 0.7 and Kd at 1.0 of
-    their log ranges balances all 16 default directions at 5 N s, the all-0.5 plan (the
-    learners' default start) falls at some of them; the gains decode as asked."""
+    their log ranges balances all 16 default directions at 5 N s (and none at 15 or 20 N s,
+    where the 5b-start diagnostics learn), the all-0.5 plan (the learners' default start)
+    falls at some of them; the gains decode as asked."""
     stiff = plants.make("four_link", start_kp=0.7, start_kd=1.0)
     assert four.start_params is None
     w = stiff.start_params
@@ -84,6 +85,9 @@ def test_the_start_plan_with_stiffer_gains_holds_pushes_the_all_half_plan_does_n
     held = stiff.evaluate(pushes, np.tile(w, (16, 1)))
     assert np.all(held.fall_time == 5.0)
     assert np.any(four.evaluate(pushes, np.full((16, 39), 0.5)).fall_time < 5.0)
+    for norm in (15.0, 20.0):  # the 5b-start diagnostics at 15 and 20 N s must learn
+        smaller = plants.make("four_link", start_kp=0.7, start_kd=1.0, force_norm=norm)
+        assert np.all(smaller.evaluate(smaller.forces, np.tile(w, (16, 1))).fall_time < 5.0)
     only_kd = plants.make("four_link", start_kd=1.0).start_params
     assert np.all(only_kd[-8:-4] == 0.5) and np.all(only_kd[-4:] == 1.0)
     with pytest.raises(ValueError, match="start_kp must be None or in \\[0, 1\\], got 1.5"):
