@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from sweep import report_plots as plots
+from sweep import report_stats
 from sweep.report_lines import Context, line, num, row, table, unfinished_text, yes
 from sweep.report_robots import counts_table, cpu_text, exact_counts
 
@@ -238,7 +239,7 @@ def figure_5b_start(ctx: Context) -> str:
         return ""
     base = ctx.exp("5b")
     base_variants = {} if base is None else base.by_variant()
-    curves, costs, rows, finals, start_lines = [], [], [], [], []
+    curves, costs, rows, finals, start_lines, cost_lines = [], [], [], [], [], {}
     for variant, points in exp.by_variant().items():
         s = line(f"{variant}, stiff start", points, "success")
         c = line(f"{variant}, stiff start", points, "cost")
@@ -249,6 +250,7 @@ def figure_5b_start(ctx: Context) -> str:
         rows.append([s.name, s.final_text, c.final_text, s.trials_text, s.budget, cpu_text(points)])
         finals.append(f"{variant} {s.final_text}")
         start_lines.append(s)
+        cost_lines[variant] = c
         old = base_variants.get(variant)
         s0 = None if old is None else line(f"{variant}, default start", old, "success")
         c0 = None if old is None else line(f"{variant}, default start", old, "cost")
@@ -273,6 +275,7 @@ def figure_5b_start(ctx: Context) -> str:
         f"![]({rel})\n\n{START_NOTE}\n\n" + table(header, rows)
     )
     text += unfinished_text(exp, ctx.config("5b-start"))
+    text += noise_text(cost_lines)
     counts = exact_counts(ctx, "5b-start")
     if not counts:
         smoke = " --smoke" if ctx.smoke else ""
@@ -281,3 +284,25 @@ def figure_5b_start(ctx: Context) -> str:
             f"`vip-sweep figure6 --figure 5b-start --store results{smoke}`."
         )
     return text + "\n\n" + counts_table(counts, "`vip-sweep figure6 --figure 5b-start`")
+
+
+NO_NOISE = " no noise"
+
+
+def noise_text(cost_lines: dict) -> str:
+    """Each "... no noise" line against the same line with the +-2.5 N s push noise, on
+    their trials' final costs (``sweep.report_stats``); empty where a line has no partner."""
+    pairs = [
+        (noisy, c, cost_lines[noisy])
+        for variant, c in cost_lines.items()
+        if variant.endswith(NO_NOISE) and (noisy := variant.removesuffix(NO_NOISE)) in cost_lines
+    ]
+    if not pairs:
+        return ""
+    return "\n\n" + report_stats.how_sure_text(
+        pairs,
+        note="; each line's costs are at its own evaluation pushes, drawn by its plant, "
+        "so with the noise for the one and without it for the other",
+        first="no noise",
+        second="noise",
+    )

@@ -85,9 +85,13 @@ def compare(
     )
 
 
-def how_sure_text(pairs: list, what: str = "final costs", note: str = "") -> str:
+def how_sure_text(
+    pairs: list, what: str = "final costs", note: str = "", first: str = "I", second: str = "M"
+) -> str:
     """The report's table of ``(comparison, I line, M line)`` pairs (``sweep.report_lines.Line``,
-    compared on ``per_trial``); ``note`` follows the test's description."""
+    compared on ``per_trial``); ``note`` follows the test's description. ``first`` and
+    ``second`` name the two sides where they are not the projections (the 5b-start noise
+    check compares a line without the push noise against the same line with it)."""
     rows = []
     for name, x_i, x_m in pairs:
         sure = compare(x_i.per_trial, x_m.per_trial)
@@ -107,18 +111,19 @@ def how_sure_text(pairs: list, what: str = "final costs", note: str = "") -> str
         )
     level = f"{100 * LEVEL:.0f} %"
     return (
-        "I against M, how sure (`sweep.report_stats`): the margin (C_M - C_I) / |C_M| of the "
+        f"{first} against {second}, how sure (`sweep.report_stats`): the margin "
+        f"(C_{second} - C_{first}) / |C_{second}| of the "
         f"median {what}, its {level} bootstrap interval (each line's trials resampled "
-        f"on their own), and a one-sided Mann-Whitney U test of I's {what} being lower "
-        f"than M's (p{note}). Median (trials) in the line columns.\n\n"
+        f"on their own), and a one-sided Mann-Whitney U test of {first}'s {what} being lower "
+        f"than {second}'s (p{note}). Median (trials) in the line columns.\n\n"
         + table(
             [
                 "comparison",
-                "I",
-                "M",
+                first,
+                second,
                 "margin",
                 f"{level} interval",
-                "p (I lower)",
+                f"p ({first} lower)",
                 "p < 0.05",
             ],
             rows,

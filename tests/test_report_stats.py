@@ -71,3 +71,19 @@ def test_the_cannon_2x2_compares_the_defaults_and_each_column():
     row = next(r for r in text.splitlines() if r.startswith("| defaults"))
     sure = compare([0.05, 0.06, 0.07], [0.4, 0.5, 0.6])
     assert f"| {100 * sure.margin:.1f} % |" in row and f"| {sure.p:.2g} |" in row
+
+
+def test_the_5b_start_noise_check_pairs_each_no_noise_line_with_its_noisy_twin():
+    from sweep.report_single_push import noise_text
+
+    lines = {
+        "A 20 N s": _line("A 20 N s", [9.0, 10.0, 11.0]),
+        "A 20 N s no noise": _line("A 20 N s no noise", [1.0, 2.0, 3.0]),
+        "B no noise": _line("B no noise", [1.0, 2.0]),  # no noisy twin: not compared
+    }
+    text = noise_text(lines)
+    rows = [r for r in text.splitlines() if r.startswith("| A") or r.startswith("| B")]
+    assert len(rows) == 1 and rows[0].startswith("| A 20 N s | `A 20 N s no noise`")
+    sure = compare([1.0, 2.0, 3.0], [9.0, 10.0, 11.0])
+    assert f"| {sure.p:.2g} |" in rows[0] and "| p (no noise lower) |" in text
+    assert noise_text({"B no noise": lines["B no noise"]}) == ""
