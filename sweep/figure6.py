@@ -117,7 +117,9 @@ def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[
     logs in its ``curve.json``, clipped to [0, 1] as the evaluation does), one simulation
     each. A push whose policy could not be
     computed counts as not balanced. Returns ``{point label: [{trial, run, balanced,
-    of}, ...]}`` for every point (VIP and the peers alike).
+    of, which}, ...]}`` for every point (VIP and the peers alike); ``which`` lists the
+    balanced pushes' indices, so the report can say whether a line's trials fail the same
+    directions.
     """
     out: dict[str, list[dict]] = {}
     plants_by_parent: dict[str, object] = {}
@@ -130,16 +132,18 @@ def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[
         label, plant = plants_by_parent[parent_id]
         contexts = np.asarray(policy["contexts"], dtype=float)
         usable = [i for i, m in enumerate(policy["means"]) if m is not None]
-        balanced = 0
+        which: list[int] = []  # the nominal pushes' indices (the plant's order) it balances
         if usable:
             means = np.clip(np.array([policy["means"][i] for i in usable]), 0.0, 1.0)
-            balanced = int(plant.evaluate(contexts[usable], means).success.sum())
+            success = plant.evaluate(contexts[usable], means).success
+            which = [i for i, ok in zip(usable, success, strict=True) if ok]
         out.setdefault(label, []).append(
             {
                 "trial": int(run.data.tags.get("vip.trial", -1)),
                 "run": run.info.run_id,
-                "balanced": balanced,
+                "balanced": len(which),
                 "of": len(contexts),
+                "which": which,
             }
         )
     for rows in out.values():

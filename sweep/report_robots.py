@@ -212,14 +212,23 @@ def figure_5b(ctx: Context) -> str:
 
 def counts_table(counts: dict[str, list[dict]], command: str) -> str:
     """The exact counts at the nominal pushes, a row per line, with what made them."""
-    rows = [[label, count_text(c), ", ".join(str(r["balanced"]) for r in c)]
+    rows = [[label, count_text(c), ", ".join(str(r["balanced"]) for r in c), which_text(c)]
             for label, c in counts.items()]  # fmt: skip
     return (
         "Counted: each finished trial's final policy mean simulated once at each of its "
         "plant's nominal pushes (no noise; the 16 directions, or fewer where a line's "
-        f"`n_forces` says so; {command}):\n\n"
-        + table(["line", "balanced, median [min, max] over trials", "per trial"], rows)
+        f"`n_forces` says so; {command}). Which: the balanced pushes' indices (the plant's "
+        'order of its nominal directions), a trial per group; "-" where the count was '
+        "made before `figure6` recorded them:\n\n"
+        + table(["line", "balanced, median [min, max] over trials", "per trial", "which"], rows)
     )
+
+
+def which_text(rows: list[dict]) -> str:
+    """``[0 3 5], [0 5]``: each trial's balanced push indices; ``-`` for older counts."""
+    if any("which" not in r for r in rows):
+        return "-"
+    return ", ".join("[" + " ".join(str(i) for i in r["which"]) + "]" for r in rows)
 
 
 def exact_counts(ctx: Context, key: str = "5b") -> dict[str, list[dict]]:

@@ -86,11 +86,11 @@ def test_the_count_at_the_16_pushes_is_each_final_mean_simulated_once(store):
         means = result["policy_means"]["means"]
         # independently: one rollout per push, balanced = still up at the episode's end
         up = [
-            plant.rollout(f, np.clip(m, 0, 1)).fall_time >= 5.0
-            for f, m in zip(plant.forces, means, strict=True)
-            if m is not None
+            i
+            for i, (f, m) in enumerate(zip(plant.forces, means, strict=True))
+            if m is not None and plant.rollout(f, np.clip(m, 0, 1)).fall_time >= 5.0
         ]
-        assert row["balanced"] == sum(up)
+        assert row["balanced"] == len(up) and row["which"] == up
 
 
 def test_figure6_logs_the_counts_and_the_report_states_them(store, tmp_path):
@@ -100,7 +100,8 @@ def test_figure6_logs_the_counts_and_the_report_states_them(store, tmp_path):
     counts = balanced_at_the_end(StoreReader(store), FIG5B["name"])["vip-i"]
     per_trial = ", ".join(str(r["balanced"]) for r in counts)
     assert f"| vip-i | {np.median([r['balanced'] for r in counts]):g} [" in md
-    assert f"| {per_trial} |" in md
+    which = ", ".join("[" + " ".join(map(str, r["which"])) + "]" for r in counts)
+    assert f"| {per_trial} | {which} |" in md
     summary = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
     row = next(r for r in summary if r["figure"] == "5b")
     assert "counted at the 16 pushes" in row["ours"] and "(counted)" in row["check"]
@@ -133,7 +134,7 @@ def test_the_count_counts_balanced_pushes_and_a_missing_policy_as_fallen(store, 
                               "means": [half, half, None]}  # fmt: skip
     path.write_text(json.dumps(result))
     row = balanced_at_the_end(reader, FIG5B["name"])["vip-i"][0]
-    assert (row["balanced"], row["of"]) == (1, 3)
+    assert (row["balanced"], row["of"], row["which"]) == (1, 3, [0])
 
 
 def test_the_single_push_diagnostic_has_a_row_per_point(store, tmp_path):
@@ -306,3 +307,15 @@ def test_figure_6_prefers_the_trials_that_learned_the_most_pushes():
     better = trial_rank({"final_success": 0.125, "final_cost": 25_000.0}, 16)
     assert sorted([one, sixteen, better]) == [better, sixteen, one]
     assert trial_rank({}, 16) > better  # no metrics: last among its kind
+
+
+def test_the_counts_table_lists_each_trials_balanced_pushes_and_dashes_older_counts():
+    from sweep.report_robots import counts_table
+
+    new = {
+        "A": [{"balanced": 2, "of": 16, "which": [0, 5]}, {"balanced": 0, "of": 16, "which": []}]
+    }
+    old = {"B": [{"balanced": 3, "of": 16}]}  # counted before figure6 recorded the indices
+    rows = counts_table({**new, **old}, "cmd").splitlines()
+    assert "| A | 1 [0, 2] of 16 (2 trials) | 2, 0 | [0 5], [] |" in rows
+    assert "| B | 3 [3, 3] of 16 (1 trials) | 3 | - |" in rows
