@@ -19,6 +19,7 @@ from pathlib import Path
 
 from sweep import report_5a as fig5a
 from sweep import report_cannon as cannon
+from sweep import report_directions as directions
 from sweep import report_robots as robots
 from sweep import report_robustness as robust
 from sweep import report_single_push as single
@@ -54,6 +55,7 @@ def render(
         robots.figure_5b(ctx),
         single.single_push(ctx),
         single.figure_5b_start(ctx),
+        directions.directions_section(ctx, feasibility_dir),
         cannon.sweep_heatmaps(ctx),
         cannon.line_search(ctx),
         robots.figure_6(ctx),
