@@ -268,7 +268,8 @@ def figure_5b_start(ctx: Context) -> str:
     path, rel = ctx.png("figure5b_start")
     plots.save(plots.curves_figure(panels, "Figure 5b from the stiff upright start"), path)
     ours = "balanced at the end: " + "; ".join(finals)
-    row(ctx, "5b (start)", "(not in the paper)", ours, "-", start_lines)
+    counts = exact_counts(ctx, "5b-start")
+    row(ctx, "5b (start)", "(not in the paper)", ours, best_count_check(counts), start_lines)
     header = ["line", "balanced at the end", "final cost", "trials", "budget", "CPU/trial"]
     text = (
         f"## Figure 5b from the stiff upright start (ours, `{ctx.config('5b-start')}`)\n\n"
@@ -276,7 +277,6 @@ def figure_5b_start(ctx: Context) -> str:
     )
     text += unfinished_text(exp, ctx.config("5b-start"))
     text += noise_text(cost_lines)
-    counts = exact_counts(ctx, "5b-start")
     if not counts:
         smoke = " --smoke" if ctx.smoke else ""
         return text + (
@@ -306,3 +306,14 @@ def noise_text(cost_lines: dict) -> str:
         first="no noise",
         second="noise",
     )
+
+
+def best_count_check(counts: dict[str, list[dict]]) -> str:
+    """The summary's check: which 16-push lines balance >= 90 % of their pushes counted
+    (median over their trials); "-" before anything is counted."""
+    full = {k: v for k, v in counts.items() if v and v[0]["of"] == 16}
+    if not full:
+        return "-"
+    med = {k: float(np.median([r["balanced"] for r in v])) for k, v in full.items()}
+    hits = [f"{k} ({med[k]:g} of 16, {len(full[k])} trials)" for k in full if med[k] >= 14.4]
+    return ">= 90 % of the 16 (counted): " + ("yes: " + "; ".join(hits) if hits else "**no**")

@@ -58,3 +58,16 @@ def test_the_section_ranks_the_directions_by_the_oracles_effort(tmp_path, monkey
     assert "| 15 | 1.6e+04 | no | 0/2 | 0.00 |" in text
     monkeypatch.setattr(rd, "exact_counts", lambda ctx, key: {})
     assert rd.directions_section(None, tmp_path) == ""
+
+
+def test_the_summary_check_names_the_lines_that_balance_90_percent_of_16_counted():
+    from sweep.report_single_push import best_count_check
+
+    assert best_count_check({}) == "-"
+    counts = {
+        "A": [{"of": 16, "balanced": 16}, {"of": 16, "balanced": 14}],  # median 15: yes
+        "B": [{"of": 16, "balanced": 14}],  # 87.5 %: no
+        "four": [{"of": 4, "balanced": 4}],  # not a 16-push line
+    }
+    assert best_count_check(counts) == ">= 90 % of the 16 (counted): yes: A (15 of 16, 2 trials)"
+    assert best_count_check({"B": counts["B"]}).endswith("**no**")
