@@ -50,6 +50,12 @@
 # pushes leave it some margin? Each differs from "N 3000" in force_norm alone.
 # "20 N s no noise" (ours): "20 N s" with force_noise 0, the 16 nominal pushes exactly:
 # is it the 16 directions, or the noise around them, that VIP does not learn?
+# "17.5 N s" (ours): the N 3000 line at force_norm 17.5, between the 15 N s that VIP learned
+# (16 of 16 counted, 2026-12-18) and the 20 N s it did not (7 of 16).
+# "C-REPS var 0.002 15 N s", "C-CMA-ES sigma0 0.0447 15 N s" and the two at their default
+# spreads (ours): the peers at 15 N s, so that VIP's 16 of 16 there has its baselines; each
+# differs from the peer's 25 N s line in force_norm alone (30 situations a batch, the
+# peers' own setting, as at 25 N s).
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -121,3 +127,22 @@ variants:
     hyper: {init_action_var: 0.002, N: 3000}
     plant: {options: {force_norm: 20.0, force_noise: 0.0}}
     sweep: {budget.situations_per_batch: [1]}
+  VIP-I sigma2 0.002 one policy a batch N 3000 17.5 N s:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000}
+    plant: {options: {force_norm: 17.5}}
+    sweep: {budget.situations_per_batch: [1]}
+  C-REPS var 0.002 15 N s:
+    learner: creps
+    hyper: {initial_var: 0.002}
+    plant: {options: {force_norm: 15.0}}
+  C-CMA-ES sigma0 0.0447 15 N s:
+    learner: ccmaes
+    hyper: {sigma0: 0.0447}
+    plant: {options: {force_norm: 15.0}}
+  C-REPS 15 N s:
+    learner: creps
+    plant: {options: {force_norm: 15.0}}
+  C-CMA-ES 15 N s:
+    learner: ccmaes
+    plant: {options: {force_norm: 15.0}}

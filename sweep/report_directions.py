@@ -10,7 +10,8 @@ tracking replay of that recovery balanced. Spearman's rank correlation between t
 and the share of the listed trials that balance a push says whether the directions VIP
 fails are the ones that need the most torque.
 
-Decisions: only lines over all 16 directions whose trials recorded which pushes they
+Decisions: only VIP lines (a name starting with ``VIP``, as the configs name them; the
+peers are another question) over all 16 directions whose trials recorded which pushes they
 balance, and that balance at least one, get a column (a line at 0 adds nothing to the
 ranking; their number is stated). The oracle's effort is at 25 N s for the 20 and 15 N s
 lines too: ``plants.four_link`` scales each direction to ``force_norm``, so the directions
@@ -30,6 +31,7 @@ from sweep.report_robots import exact_counts
 
 FEASIBILITY = "feasibility_four_link.json"
 N_DIRECTIONS = 16
+VIP = "VIP"  # the prefix of the VIP lines' names in the configs
 
 
 def oracle_pushes(feasibility_dir) -> list[dict] | None:
@@ -50,11 +52,13 @@ def oracle_pushes(feasibility_dir) -> list[dict] | None:
 
 
 def listed_lines(counts: dict[str, list[dict]]) -> tuple[dict[str, list[dict]], int]:
-    """The lines that get a column, and how many 16-direction lines balance nothing."""
+    """The VIP lines that get a column, and how many 16-direction VIP lines balance nothing."""
     full = {
         label: rows
         for label, rows in counts.items()
-        if rows and all(r["of"] == N_DIRECTIONS and "which" in r for r in rows)
+        if label.startswith(VIP)
+        and rows
+        and all(r["of"] == N_DIRECTIONS and "which" in r for r in rows)
     }
     listed = {label: rows for label, rows in full.items() if any(r["which"] for r in rows)}
     return listed, len(full) - len(listed)
@@ -95,7 +99,8 @@ def directions_section(ctx: Context, feasibility_dir) -> str:
         "and whether its tracking replay balanced (Feasibility below), and per line the "
         "trials whose final policy balances the push (`vip-sweep figure6 --figure 5b-start`); "
         "the lines at 20 and 15 N s push in the same directions, scaled. "
-        f"{at_zero} other 16-direction lines balance none and are left out.\n\n"
+        f"{at_zero} other VIP lines over the 16 directions balance none and are left out "
+        "(the peers are not listed).\n\n"
         f"{legend}\n\n"
         + table(header, rows)
         + f"\n\nSpearman's rank correlation of the oracle's effort with the share of the "

@@ -32,13 +32,14 @@ def test_the_oracles_pushes_are_read_by_index_and_a_missing_or_partial_file_is_n
 
 def test_only_16_direction_lines_that_balance_something_and_record_which_are_listed():
     counts = {
-        "A": [{"of": 16, "which": [0, 1]}, {"of": 16, "which": [1]}],
-        "zero": [{"of": 16, "which": []}],
-        "four": [{"of": 4, "which": [0]}],
-        "old": [{"of": 16, "balanced": 2}],  # counted before figure6 recorded the indices
+        "VIP A": [{"of": 16, "which": [0, 1]}, {"of": 16, "which": [1]}],
+        "VIP zero": [{"of": 16, "which": []}],
+        "VIP four": [{"of": 4, "which": [0]}],
+        "VIP old": [{"of": 16, "balanced": 2}],  # counted before figure6 recorded the indices
+        "C-REPS": [{"of": 16, "which": [3]}],  # a peer: not VIP's question
     }
     listed, at_zero = rd.listed_lines(counts)
-    assert list(listed) == ["A"] and at_zero == 1
+    assert list(listed) == ["VIP A"] and at_zero == 1
     share = rd.balanced_share(listed)
     assert share[0] == pytest.approx(0.5) and share[1] == pytest.approx(1.0)
     assert share[2:].sum() == 0
@@ -48,7 +49,7 @@ def test_the_section_ranks_the_directions_by_the_oracles_effort(tmp_path, monkey
     effort = np.arange(16.0) * 1000 + 1000
     _oracle(tmp_path, effort, [i < 12 for i in range(16)])
     # the easiest 8 directions balanced by both trials, the next 4 by one, the rest by none
-    counts = {"L": [{"of": 16, "which": list(range(12))}, {"of": 16, "which": list(range(8))}]}
+    counts = {"VIP L": [{"of": 16, "which": list(range(12))}, {"of": 16, "which": list(range(8))}]}
     monkeypatch.setattr(rd, "exact_counts", lambda ctx, key: counts)
     text = rd.directions_section(None, tmp_path)
     share = np.r_[np.ones(8), np.full(4, 0.5), np.zeros(4)]
