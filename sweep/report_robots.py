@@ -186,9 +186,8 @@ def figure_5b(ctx: Context) -> str:
     exact = counts.get(vip_name)
     ours, check = f"balanced at the end: {s.final_text}", f">= 90 %: {yes(s.final[0] >= 0.9)}"
     if exact:
-        fraction = float(np.median([r["balanced"] / r["of"] for r in exact]))
         ours += f"; counted at the 16 pushes: {count_text(exact)}"
-        check = f">= 90 % of the 16 (counted): {yes(fraction >= 0.9)}"
+        check = f">= 90 % of the 16 (counted): {yes(counted_fraction(exact) >= TARGET)}"
     row(ctx, "5b", paper, ours, check, [s])
     text = (
         f"## Figure 5b (`{ctx.config('5b')}`)\n\n![]({rel})\n\nBalanced fraction: the mean "
@@ -235,6 +234,14 @@ def exact_counts(ctx: Context, key: str = "5b") -> dict[str, list[dict]]:
     """The per-trial counts of the newest finished ``figure6`` run, ``{}`` if none."""
     summary = _figure6_summary(ctx, key)
     return summary.get("balanced_at_end", {}) if summary else {}
+
+
+TARGET = 0.9  # the issue's Figure 5b check: ">= 90 % of the 16 forces balanced"
+
+
+def counted_fraction(rows: list[dict]) -> float:
+    """The median over a line's trials of the fraction of its nominal pushes balanced."""
+    return float(np.median([r["balanced"] / r["of"] for r in rows]))
 
 
 def count_text(rows: list[dict]) -> str:

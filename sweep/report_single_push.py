@@ -20,7 +20,7 @@ import numpy as np
 from sweep import report_plots as plots
 from sweep import report_stats
 from sweep.report_lines import Context, line, num, row, table, unfinished_text, yes
-from sweep.report_robots import counts_table, cpu_text, exact_counts
+from sweep.report_robots import TARGET, counted_fraction, counts_table, cpu_text, exact_counts
 
 
 def _rows(exp) -> list[list[str]]:
@@ -314,6 +314,9 @@ def best_count_check(counts: dict[str, list[dict]]) -> str:
     full = {k: v for k, v in counts.items() if v and v[0]["of"] == 16}
     if not full:
         return "-"
-    med = {k: float(np.median([r["balanced"] for r in v])) for k, v in full.items()}
-    hits = [f"{k} ({med[k]:g} of 16, {len(full[k])} trials)" for k in full if med[k] >= 14.4]
+    hits = [
+        f"{k} ({np.median([r['balanced'] for r in v]):g} of 16, {len(v)} trials)"
+        for k, v in full.items()
+        if counted_fraction(v) >= TARGET
+    ]
     return ">= 90 % of the 16 (counted): " + ("yes: " + "; ".join(hits) if hits else "**no**")
