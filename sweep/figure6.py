@@ -13,7 +13,10 @@ and end in ``figure6.json``, :mod:`sweep.meshcat_html`), all logged to MLflow as
 ``figure6`` run deletes the experiment's earlier ones, which ``vip-sweep slim`` then leaves
 out of the committed store. Decision: the pushes drawn are those with the
 largest share on the shank, the thigh, the trunk and the arms in turn (the most different
-directions), so that different strategies show if there are any. It also counts, for every
+directions), so that different strategies show if there are any. Whether they *are* different
+strategies is measured by :func:`swap_plans`: every push's learned plan is also played at
+every other push (:mod:`sweep.strategies`), for the drawn trial and for every finished
+trial of the same learner. It also counts, for every
 finished trial, how many of its nominal pushes (16 on Figure 5b's plant) its final policy balances
 (:func:`balanced_at_the_end`), which the report states beside the curve's estimate.
 """
@@ -32,6 +35,7 @@ from plants.push_recovery import episode_cost
 from sweep import tracking
 from sweep.meshcat_html import aim_camera, play_in_turn
 from sweep.report_data import StoreReader
+from sweep.strategies import draw_swap, swap_summary
 
 ROLE = "figure6"
 # The 2-D view of the Meshcat page: from the side (looking along +y), centred on the robot's
@@ -151,6 +155,37 @@ def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[
     return out
 
 
+def swap_by_trial(reader: StoreReader, experiment: str, learner: str) -> dict[str, list[dict]]:
+    """:func:`swap_summary` for every finished trial of ``learner`` with more than one
+    nominal push: ``{point label: [{trial, run, own, ..., balanced, cost}, ...]}``, the
+    matrices included (:func:`figure6` keeps the drawn trial's only)."""
+    out: dict[str, list[dict]] = {}
+    parents: dict[str, tuple] = {}
+    for run, result in finished_with_policy_means(reader, experiment):
+        parent_id = run.data.tags[tracking.PARENT]
+        if parent_id not in parents:
+            parent = reader.client.get_run(parent_id)
+            params = parent.data.params
+            mine = params.get("learner") == learner
+            plant = plant_of_point(params) if mine else None
+            parents[parent_id] = (parent.info.run_name, params, plant)
+        label, params, plant = parents[parent_id]
+        policy = result["policy_means"]
+        if plant is None or len(policy["contexts"]) < 2:
+            continue
+        means = np.array(
+            [m if m is not None else np.full(plant.param_dim, np.nan) for m in policy["means"]],
+            dtype=float,
+        )
+        row = swap_summary(plant, np.asarray(policy["contexts"], dtype=float), means, params)
+        out.setdefault(label, []).append(
+            {"trial": int(run.data.tags.get("vip.trial", -1)), "run": run.info.run_id, **row}
+        )
+    for rows in out.values():
+        rows.sort(key=lambda r: r["trial"])
+    return out
+
+
 def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vip-i") -> dict:
     """Simulate, draw and log; returns what was logged (paths are artifact names)."""
     import matplotlib
@@ -180,6 +215,13 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vi
     summary = {"trial_run": run.info.run_id, "trial": run.data.tags.get("vip.trial")}
     summary["line"] = parent.info.run_name
     summary["balanced_at_end"] = balanced_at_the_end(reader, experiment)
+    summary["swap_by_trial"] = swap_by_trial(reader, experiment, learner)
+    for row in (r for rows in summary["swap_by_trial"].values() for r in rows):
+        matrices = {"balanced": row.pop("balanced"), "cost": row.pop("cost")}
+        if row["run"] == run.info.run_id:
+            summary["swap"] = {**row, **matrices}
+    if "swap" not in summary:  # a trial of a single push: nothing to swap
+        summary["swap"] = swap_summary(plant, contexts, means, parent.data.params)
     summary["pushes"] = []
     with tempfile.TemporaryDirectory() as tmp:
         pages = []
@@ -221,11 +263,13 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vi
         fig.savefig(png, dpi=100)
         plt.close(fig)
         (Path(tmp) / "figure6.json").write_text(json.dumps(summary, indent=1))
+        swap_png = Path(tmp) / "figure6_swap.png"
+        draw_swap(swap_png, summary["swap"], f"{summary['line']} trial {summary['trial']}")
         new = tracking.log_superseding(
             reader.client,
             experiment,
             ROLE,
-            [png, Path(tmp) / "figure6.json", html],
+            [png, swap_png, Path(tmp) / "figure6.json", html],
             {"vip.source_run": run.info.run_id},
         )
     summary["run"] = new

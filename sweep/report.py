@@ -9,7 +9,7 @@ yet" row, not an error. ``smoke=True`` renders from the ``*-smoke`` experiments 
 The paper's numbers are Neumann (ICML 2011), Section 5. Our costs are the plants' costs
 (lower is better); the paper plots rewards (its -51.2 / -62.1 in Figure 5a), so the report
 compares *relative* differences, never raw values. Each figure's section is one function
-in :mod:`sweep.report_cannon` or :mod:`sweep.report_robots`; this module writes the file.
+in a ``sweep.report_*`` module; this module writes the file.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from pathlib import Path
 from sweep import report_5a as fig5a
 from sweep import report_cannon as cannon
 from sweep import report_directions as directions
+from sweep import report_figure6 as fig6
 from sweep import report_robots as robots
 from sweep import report_robustness as robust
 from sweep import report_single_push as single
@@ -58,7 +59,7 @@ def render(
         directions.directions_section(ctx, feasibility_dir),
         cannon.sweep_heatmaps(ctx),
         cannon.line_search(ctx),
-        robots.figure_6(ctx),
+        fig6.figure_6(ctx),
         robots.timing(ctx),
     ]
     body = "\n\n".join(p for p in parts if p)

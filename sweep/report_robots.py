@@ -1,10 +1,8 @@
-"""The report's robot sections: Figures 4a, 4b, 5b, 6 and the time per trial (5a: report_5a)."""
+"""The report's robot sections: Figures 4a, 4b, 5b and the time per trial (5a and 6: their own)."""
 
 from __future__ import annotations
 
 import json
-import os
-import shutil
 
 import numpy as np
 
@@ -249,7 +247,7 @@ def count_text(rows: list[dict]) -> str:
     return f"{np.median(k):g} [{min(k)}, {max(k)}] of {rows[0]['of']} ({len(k)} trials)"
 
 
-def _figure6_run(ctx: Context, key: str = "5b"):
+def figure6_run(ctx: Context, key: str = "5b"):
     runs = [
         r
         for r in ctx.reader.runs_with_role(ctx.name(key), "figure6")
@@ -259,61 +257,11 @@ def _figure6_run(ctx: Context, key: str = "5b"):
 
 
 def _figure6_summary(ctx: Context, key: str = "5b") -> dict | None:
-    run = _figure6_run(ctx, key)
+    run = figure6_run(ctx, key)
     directory = ctx.reader.artifact_dir(run) if run is not None else None
     if directory is None or not (directory / "figure6.json").is_file():
         return None
     return json.loads((directory / "figure6.json").read_text())
-
-
-def figure_6(ctx: Context) -> str:
-    paper = "different strategies for different forces"
-    run = _figure6_run(ctx)
-    directory = ctx.reader.artifact_dir(run) if run is not None else None
-    if directory is None or not (directory / "figure6.json").is_file():
-        hint = f"not run yet (`vip-sweep figure6 --store results{' --smoke' if ctx.smoke else ''}`)"
-        ctx.rows.append({"figure": "6", "paper": paper, "ours": hint, "check": "-"})
-        return f"## Figure 6\n\n{hint}; it needs a finished Figure 5b run."
-    summary = json.loads((directory / "figure6.json").read_text())
-    path, rel = ctx.png("figure6_four_link")
-    shutil.copyfile(directory / "figure6_four_link.png", path)
-    pushes = summary["pushes"]
-    balanced = sum(p["status"] == "balanced" for p in pushes)
-    commit = run.data.tags.get("vip.git_commit", "?")[:8]
-    ctx.rows.append(
-        {
-            "figure": "6",
-            "paper": paper,
-            "check": "-",
-            "commit": commit,
-            "ours": f"{balanced} of the {len(pushes)} drawn pushes balanced "
-            f"({summary.get('line', 'VIP')} trial {summary['trial']})",
-        }
-    )
-    rows = []
-    for p in pushes:
-        html = directory / p["html"]
-        link = os.path.relpath(html, ctx.out) if html.is_file() else p["html"]
-        # one page plays every push in turn (figure6 runs before it had a page each)
-        when = " {:.1f}-{:.1f} s".format(*p["play"]) if "play" in p else ""
-        rows.append(
-            [
-                p["index"],
-                np.round(p["force"], 1).tolist(),
-                p["status"],
-                f"{p['fall_time']:.2f}",
-                num(p["cost"]),
-                f"[animation]({link}){when}",
-            ]
-        )
-    return (
-        f"## Figure 6: learned 4-link strategies (`vip-sweep figure6`)\n\n![]({rel})\n\n"
-        f"The plans the best Figure 5b trial of {summary.get('line', 'VIP')} (trial "
-        f"{summary['trial']}; the paper's Figure 6 shows VIP's) learned for the pushes "
-        "with the largest share on the shank, thigh, trunk and arms; the Meshcat animation "
-        "(an artifact of the MLflow run) plays them in turn, at the times given.\n\n"
-        + table(["push", "F [N s]", "outcome", "T [s]", "cost", "Meshcat"], rows)
-    )
 
 
 def timing(ctx: Context) -> str:

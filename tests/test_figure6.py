@@ -319,3 +319,58 @@ def test_the_counts_table_lists_each_trials_balanced_pushes_and_dashes_older_cou
     rows = counts_table({**new, **old}, "cmd").splitlines()
     assert "| A | 1 [0, 2] of 16 (2 trials) | 2, 0 | [0 5], [] |" in rows
     assert "| B | 3 [3, 3] of 16 (1 trials) | 3 | - |" in rows
+
+
+def test_every_plan_is_played_at_every_push_and_checked_by_independent_rollouts(store):
+    """figure6.json's swap matrices (sweep.strategies): entry [i, j] is plan j at push i."""
+    import plants
+    from plants.push_recovery import episode_cost
+
+    out = CliRunner().invoke(cli, ["figure6", "--smoke", "--n", "1", "--store", str(store)])
+    assert out.exit_code == 0, out.output
+    reader = StoreReader(store)
+    (run,) = reader.runs_with_role(FIG5B["name"], "figure6")
+    summary = json.loads((reader.artifact_dir(run) / "figure6.json").read_text())
+    swap = summary["swap"]
+    balanced, cost = np.array(swap["balanced"]), np.array(swap["cost"])
+    assert balanced.shape == cost.shape == (16, 16) and swap["own"] == np.trace(balanced)
+    assert swap["most_balanced"] == balanced.sum(axis=0).max()
+    trial = reader.client.get_run(summary["trial_run"])
+    result = json.loads((reader.artifact_dir(trial) / "curve.json").read_text())
+    means = result["policy_means"]["means"]
+    plant = plants.make("four_link", n_forces=16, force_noise=2.5)
+    pairs = [(i, j) for i, j in [(0, 0), (3, 7), (15, 2), (9, 12)] if means[j] is not None]
+    assert len(pairs) >= 2
+    for i, j in pairs:
+        r = plant.rollout(plant.forces[i], np.clip(means[j], 0, 1))
+        assert balanced[i, j] == (r.fall_time >= 5.0)
+        assert cost[i, j] == pytest.approx(float(episode_cost(r.fall_time, r.effort)), abs=0.1)
+    assert np.mean(np.diag(cost)) == pytest.approx(swap["own_cost"], rel=1e-3)
+    # a row per trial of the learner, without the matrices
+    rows = summary["swap_by_trial"]["vip-i"]
+    assert [r["trial"] for r in rows] == [0, 1] and "balanced" not in rows[0]
+    drawn = {k: v for k, v in swap.items() if k not in ("balanced", "cost")}
+    assert rows[int(summary["trial"])] == drawn and drawn["run"] == summary["trial_run"]
+
+
+def test_a_plan_that_could_not_be_computed_balances_nothing():
+    import plants
+    from sweep.strategies import swap_summary
+
+    plant = plants.make("four_link", n_forces=2, force_noise=0.0, force_norm=2.0)
+    means = np.vstack([np.full(plant.param_dim, 0.5), np.full(plant.param_dim, np.nan)])
+    swap = swap_summary(plant, np.asarray(plant.forces), means, {"init_action_var": "0.002"})
+    assert np.array(swap["balanced"])[:, 1].tolist() == [0, 0]
+    assert np.array(swap["cost"])[:, 1].tolist() == [-1.0, -1.0]  # no plan, in the JSON
+    assert swap["best_plan"] == 0 and swap["exploration_sd"] is None  # learn_sigma not given
+    assert swap["spread"] == {"median": 0.0, "max": 0.0}  # one usable plan: no spread
+
+
+def test_the_own_plans_beat_the_mean_plan_by_pushes_then_by_cost():
+    from sweep.report_figure6 import own_beats_mean
+
+    row = {"own": 10, "mean_plan": 9, "own_cost": 900.0, "mean_plan_cost": 500.0}
+    assert own_beats_mean(row)
+    assert not own_beats_mean({**row, "mean_plan": 10})  # as many pushes, dearer
+    assert own_beats_mean({**row, "mean_plan": 10, "own_cost": 400.0})
+    assert not own_beats_mean({**row, "own": 8})

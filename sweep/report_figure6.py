@@ -1,0 +1,183 @@
+"""The report's Figure 6 section: the learned 4-link strategies, and whether they differ.
+
+Two ``vip-sweep figure6`` runs are drawn when the store has them: Figure 5b's (the paper's
+settings, ``vip-sweep figure6``) and Figure 5b from the stiff start's (ours,
+``vip-sweep figure6 --figure 5b-start``), where VIP balances pushes at all. The paper's
+claim, "different strategies for different forces", is then tested by playing every push's
+learned plan at every other push (:mod:`sweep.strategies`): if one plan does as well at
+every push, the policy learned one strategy, whatever its plans look like. Decision: the
+summary's check compares the own plans with the plan averaged over the pushes, not with
+the best single plan, because the best single plan is chosen on the very pushes it is
+scored on (it is shown too, as a bound).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+
+import numpy as np
+
+from sweep.report_lines import Context, num, table
+from sweep.report_robots import figure6_run
+
+PAPER = "different strategies for different forces"
+SOURCES = {
+    "5b": "Figure 5b's settings (the default start, 25 N s)",
+    "5b-start": "Figure 5b from the stiff start (ours)",
+}
+
+
+def _load(ctx: Context, key: str):
+    run = figure6_run(ctx, key)
+    directory = ctx.reader.artifact_dir(run) if run is not None else None
+    if directory is None or not (directory / "figure6.json").is_file():
+        return None
+    return run, directory, json.loads((directory / "figure6.json").read_text())
+
+
+def _pushes_table(ctx: Context, directory, pushes: list[dict]) -> str:
+    rows = []
+    for p in pushes:
+        html = directory / p["html"]
+        link = os.path.relpath(html, ctx.out) if html.is_file() else p["html"]
+        # one page plays every push in turn (figure6 runs before it had a page each)
+        when = " {:.1f}-{:.1f} s".format(*p["play"]) if "play" in p else ""
+        rows.append(
+            [
+                p["index"],
+                np.round(p["force"], 1).tolist(),
+                p["status"],
+                f"{p['fall_time']:.2f}",
+                num(p["cost"]),
+                f"[animation]({link}){when}",
+            ]
+        )
+    return table(["push", "F [N s]", "outcome", "T [s]", "cost", "Meshcat"], rows)
+
+
+def own_beats_mean(row: dict) -> bool:
+    """The own plans balance more pushes than the mean plan, or as many at a lower cost."""
+    return row["own"] > row["mean_plan"] or (
+        row["own"] == row["mean_plan"] and row["own_cost"] < row["mean_plan_cost"]
+    )
+
+
+def swap_table(by_trial: dict[str, list[dict]]) -> str:
+    rows = []
+    for label, trials in by_trial.items():
+        for r in trials:
+            sd = r["spread"]
+            explore = num(r["exploration_sd"]) if r.get("exploration_sd") else "-"
+            rows.append(
+                [
+                    label,
+                    r["trial"],
+                    f"{r['own']} / {r['mean_plan']} / {r['best_single']} of {r['of']}",
+                    f"{num(r['own_cost'])} / {num(r['mean_plan_cost'])} / "
+                    f"{num(r['best_single_cost'])} (push {r['best_plan']})",
+                    f"{r['own_cheapest']} of {r['of']}",
+                    f"{num(sd['median'])}, {num(sd['max'])} (exploration {explore})",
+                    "yes" if own_beats_mean(r) else "no",
+                ]
+            )
+    header = [
+        "line",
+        "trial",
+        "balanced: own / mean plan / best single",
+        "mean cost: own / mean plan / best single",
+        "own plan cheapest at",
+        "plan sd across pushes: median, max",
+        "own beats mean plan",
+    ]
+    return table(header, rows)
+
+
+def _source(ctx: Context, key: str) -> tuple[str, dict | None, str | None]:
+    """The subsection of one figure6 run, its summary, and its commit."""
+    loaded = _load(ctx, key)
+    if loaded is None:
+        return "", None, None
+    run, directory, summary = loaded
+    stem = "figure6_four_link" if key == "5b" else "figure6_four_link_start"
+    path, rel = ctx.png(stem)
+    shutil.copyfile(directory / "figure6_four_link.png", path)
+    text = (
+        f"### {SOURCES[key]}: {summary.get('line', 'VIP')} trial {summary['trial']}\n\n"
+        f"![]({rel})\n\n"
+        f"`vip-sweep figure6{' --figure 5b-start' if key != '5b' else ''} --store results`: "
+        "the best trial of the line (the most pushes learned, then the highest final success, "
+        "then the lowest final cost; the paper's Figure 6 shows VIP's), its plans for the "
+        "pushes with the largest share on the shank, thigh, trunk and arms; the Meshcat "
+        "animation (an artifact of the MLflow run) plays them in turn, at the times given.\n\n"
+        + _pushes_table(ctx, directory, summary["pushes"])
+    )
+    swap = summary.get("swap")
+    if (directory / "figure6_swap.png").is_file() and swap and swap["own"] > 0:
+        path, rel = ctx.png(stem + "_swap")
+        shutil.copyfile(directory / "figure6_swap.png", path)
+        text += f"\n\nEvery push's plan played at every push (this trial):\n\n![]({rel})"
+    commit = run.data.tags.get("vip.git_commit", "?")[:8]
+    return text, summary, commit
+
+
+def figure_6(ctx: Context) -> str:
+    parts, ours, checks, commits, by_trial = [], [], [], [], {}
+    for key in SOURCES:
+        text, summary, commit = _source(ctx, key)
+        if summary is None:
+            continue
+        parts.append(text)
+        commits.append(commit)
+        pushes = summary["pushes"]
+        balanced = sum(p["status"] == "balanced" for p in pushes)
+        where = "5b" if key == "5b" else "5b from the stiff start"
+        ours.append(
+            f"{where}: {balanced} of the {len(pushes)} drawn pushes balanced "
+            f"({summary.get('line', 'VIP')} trial {summary['trial']})"
+        )
+        swap = summary.get("swap")
+        if swap and swap["of"] > 1 and swap["own"] > 0:
+            ours.append(
+                f"its plans swapped: own {swap['own']}, mean plan {swap['mean_plan']}, best "
+                f"single plan {swap['best_single']} of {swap['of']} balanced; mean cost own "
+                f"{num(swap['own_cost'])}, mean plan {num(swap['mean_plan_cost'])}, best single "
+                f"{num(swap['best_single_cost'])}"
+            )
+            checks.append(
+                f"own plans beat the mean plan ({where}): "
+                + ("yes" if own_beats_mean(swap) else "**no**")
+            )
+        for label, rows in summary.get("swap_by_trial", {}).items():
+            if any(r["own"] > 0 for r in rows):
+                by_trial[label] = rows
+    if not parts:
+        hint = f"not run yet (`vip-sweep figure6 --store results{' --smoke' if ctx.smoke else ''}`)"
+        ctx.rows.append({"figure": "6", "paper": PAPER, "ours": hint, "check": "-"})
+        return f"## Figure 6\n\n{hint}; it needs a finished Figure 5b run."
+    ctx.rows.append(
+        {
+            "figure": "6",
+            "paper": PAPER,
+            "ours": "; ".join(ours),
+            "check": "; ".join(checks) or "-",
+            "commit": ", ".join(sorted(set(commits))),
+        }
+    )
+    text = "## Figure 6: learned 4-link strategies (`vip-sweep figure6`)\n\n" + "\n\n".join(parts)
+    if by_trial:
+        wins = [own_beats_mean(r) for rows in by_trial.values() for r in rows]
+        text += (
+            "\n\n### One strategy or several? (ours, `sweep.strategies`)\n\n"
+            "The paper's Figure 6 shows different strategies for different forces. We test "
+            "this by playing the plan each push's final policy mean gives (nominal push, no "
+            "noise) at every other push of its trial: the own plans against the plan "
+            "averaged over the pushes and against the best single plan (the plan of the "
+            "lowest mean cost over all pushes; chosen on the pushes it is scored on, so a "
+            "bound). If one plan balances the pushes as cheaply, the policy has learned one "
+            "strategy, however much its plans differ. Trials that balance at least one push "
+            f"with their own plans: the own plans beat the mean plan in {sum(wins)} of "
+            f"{len(wins)}.\n\n" + swap_table(by_trial)
+        )
+    return text
