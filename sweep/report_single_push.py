@@ -232,6 +232,9 @@ START_NOTE = (
 )
 
 
+SUMMARY_LINES = 3  # Figure 5b-start lines the summary row names (the highest final balanced)
+
+
 def figure_5b_start(ctx: Context) -> str:
     """Figure 5b from the stiff start against each learner's default start; empty if not run."""
     exp = ctx.exp("5b-start")
@@ -267,9 +270,15 @@ def figure_5b_start(ctx: Context) -> str:
               {"ylabel": "cost", "log": True, "lines": costs}]  # fmt: skip
     path, rel = ctx.png("figure5b_start")
     plots.save(plots.curves_figure(panels, "Figure 5b from the stiff upright start"), path)
-    ours = "balanced at the end: " + "; ".join(finals)
+    # the summary names the best lines only; the section's table has them all
+    best = sorted(range(len(start_lines)), key=lambda i: -start_lines[i].final[0])[:SUMMARY_LINES]
+    ours = "balanced at the end"
+    if len(best) < len(start_lines):
+        ours += f" (the best {len(best)} of {len(start_lines)} lines)"
+    ours += ": " + "; ".join(finals[i] for i in best)
     counts = exact_counts(ctx, "5b-start")
-    row(ctx, "5b (start)", "(not in the paper)", ours, best_count_check(counts), start_lines)
+    top = [start_lines[i] for i in best]
+    row(ctx, "5b (start)", "(not in the paper)", ours, best_count_check(counts), top)
     header = ["line", "balanced at the end", "final cost", "trials", "budget", "CPU/trial"]
     text = (
         f"## Figure 5b from the stiff upright start (ours, `{ctx.config('5b-start')}`)\n\n"
