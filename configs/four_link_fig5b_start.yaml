@@ -56,6 +56,11 @@
 # spreads (ours): the peers at 15 N s, so that VIP's 16 of 16 there has its baselines; each
 # differs from the peer's 25 N s line in force_norm alone (30 situations a batch, the
 # peers' own setting, as at 25 N s).
+# "CMA-ES sigma0 0.0447 15 N s" (ours, a non-contextual baseline): plain CMA-ES learns one
+# plan for all 16 pushes (population 30 = the batch, its spread VIP's sqrt(0.002), from the
+# same stiff start plan). The report's Figure 6 found VIP's 15 N s policy to be one strategy
+# (the plan averaged over the pushes balances all 16 as cheaply); does a learner without the
+# context do as well?
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -138,6 +143,10 @@ variants:
     plant: {options: {force_norm: 15.0}}
   C-CMA-ES sigma0 0.0447 15 N s:
     learner: ccmaes
+    hyper: {sigma0: 0.0447}
+    plant: {options: {force_norm: 15.0}}
+  CMA-ES sigma0 0.0447 15 N s:
+    learner: cmaes
     hyper: {sigma0: 0.0447}
     plant: {options: {force_norm: 15.0}}
   C-REPS 15 N s:
