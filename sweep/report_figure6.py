@@ -94,6 +94,24 @@ def swap_table(by_trial: dict[str, list[dict]]) -> str:
     return table(header, rows)
 
 
+def _reading(by_trial: dict[str, list[dict]]) -> str:
+    """What the best trial's row says, in words: is one plan enough for its pushes?"""
+    rows = [r for rows in by_trial.values() for r in rows]
+    best = max(rows, key=lambda r: (r["own"], -r["own_cost"]))
+    if best["best_single"] < best["own"]:
+        return (
+            f" In the trial that balances the most pushes with its own plans ({best['own']} of "
+            f"{best['of']}), no single plan balances as many ({best['best_single']}): its "
+            "pushes need more than one strategy, and it learned them."
+        )
+    return (
+        f" In the trial that balances the most pushes with its own plans ({best['own']} of "
+        f"{best['of']}), one plan balances as many ({best['best_single']}): those pushes do "
+        "not need several strategies, so this says what the policy learned there (one "
+        "strategy, varied), not that VIP cannot learn several."
+    )
+
+
 def _source(ctx: Context, key: str) -> tuple[str, dict | None, str | None]:
     """The subsection of one figure6 run, its summary, and its commit."""
     loaded = _load(ctx, key)
@@ -178,6 +196,6 @@ def figure_6(ctx: Context) -> str:
             "bound). If one plan balances the pushes as cheaply, the policy has learned one "
             "strategy, however much its plans differ. Trials that balance at least one push "
             f"with their own plans: the own plans beat the mean plan in {sum(wins)} of "
-            f"{len(wins)}.\n\n" + swap_table(by_trial)
+            f"{len(wins)}.{_reading(by_trial)}\n\n" + swap_table(by_trial)
         )
     return text

@@ -374,3 +374,11 @@ def test_the_own_plans_beat_the_mean_plan_by_pushes_then_by_cost():
     assert not own_beats_mean({**row, "mean_plan": 10})  # as many pushes, dearer
     assert own_beats_mean({**row, "mean_plan": 10, "own_cost": 400.0})
     assert not own_beats_mean({**row, "own": 8})
+
+
+def test_the_reading_says_whether_one_plan_was_enough():
+    from sweep.report_figure6 import _reading
+
+    row = {"own": 12, "of": 16, "own_cost": 900.0, "best_single": 12}
+    assert "do not need several strategies" in _reading({"a": [row, {**row, "own": 3}]})
+    assert "need more than one strategy" in _reading({"a": [{**row, "best_single": 9}]})
