@@ -346,6 +346,10 @@ def test_every_plan_is_played_at_every_push_and_checked_by_independent_rollouts(
         assert balanced[i, j] == (r.fall_time >= 5.0)
         assert cost[i, j] == pytest.approx(float(episode_cost(r.fall_time, r.effort)), abs=0.1)
     assert np.mean(np.diag(cost)) == pytest.approx(swap["own_cost"], rel=1e-3)
+    usable = np.array([np.clip(m, 0, 1) for m in means if m is not None])
+    mean_plan = usable.mean(axis=0)  # averaged after the clipping: the plans as played
+    up = [plant.rollout(f, mean_plan).fall_time >= 5.0 for f in plant.forces]
+    assert swap["mean_plan"] == sum(up)
     # a row per trial of the learner, without the matrices
     rows = summary["swap_by_trial"]["vip-i"]
     assert [r["trial"] for r in rows] == [0, 1] and "balanced" not in rows[0]
@@ -355,30 +359,64 @@ def test_every_plan_is_played_at_every_push_and_checked_by_independent_rollouts(
 
 def test_a_plan_that_could_not_be_computed_balances_nothing():
     import plants
-    from sweep.strategies import swap_summary
+    from sweep.strategies import NO_PLAN_COST, swap_summary
 
     plant = plants.make("four_link", n_forces=2, force_noise=0.0, force_norm=2.0)
     means = np.vstack([np.full(plant.param_dim, 0.5), np.full(plant.param_dim, np.nan)])
     swap = swap_summary(plant, np.asarray(plant.forces), means, {"init_action_var": "0.002"})
-    assert np.array(swap["balanced"])[:, 1].tolist() == [0, 0]
-    assert np.array(swap["cost"])[:, 1].tolist() == [-1.0, -1.0]  # no plan, in the JSON
+    assert np.array(swap["balanced"])[:, 1].tolist() == [0, 0] and swap["no_plan"] == [1]
+    assert np.array(swap["cost"])[:, 1].tolist() == [NO_PLAN_COST] * 2  # a fall at once
+    assert np.isfinite(swap["own_cost"]) and swap["own_cheapest"] <= 1  # push 1 has no plan
     assert swap["best_plan"] == 0 and swap["exploration_sd"] is None  # learn_sigma not given
     assert swap["spread"] == {"median": 0.0, "max": 0.0}  # one usable plan: no spread
+    # held out: push 0 gets plan 1 (none), push 1 gets plan 0
+    assert swap["held_out_cost"] == pytest.approx((NO_PLAN_COST + swap["cost"][1][0]) / 2)
 
 
-def test_the_own_plans_beat_the_mean_plan_by_pushes_then_by_cost():
-    from sweep.report_figure6 import own_beats_mean
+def test_the_held_out_plan_is_chosen_without_the_push_it_is_scored_on():
+    from sweep.strategies import held_out_single
+
+    rng = np.random.default_rng(3)
+    cost = rng.uniform(100, 1000, size=(5, 5))
+    cost[:, 2] = 50.0  # plan 2 is the cheapest everywhere...
+    cost[2, 2] = 10.0
+    balanced = cost < 400
+    ok, got = held_out_single(balanced, cost)
+    for i in range(5):  # ... and a brute-force loop picks the same
+        others = [j for j in range(5) if j != i]
+        j = min(others, key=lambda j: np.mean([cost[r, j] for r in range(5) if r != i]))
+        assert got[i] == cost[i, j] and ok[i] == balanced[i, j]
+    assert got[2] != 10.0  # push 2 never scores its own plan
+    assert held_out_single(np.ones((1, 1), bool), np.full((1, 1), 7.0))[0].tolist() == [False]
+
+
+def test_the_own_plans_beat_another_by_pushes_then_by_cost():
+    from sweep.report_figure6 import own_beats
 
     row = {"own": 10, "mean_plan": 9, "own_cost": 900.0, "mean_plan_cost": 500.0}
-    assert own_beats_mean(row)
-    assert not own_beats_mean({**row, "mean_plan": 10})  # as many pushes, dearer
-    assert own_beats_mean({**row, "mean_plan": 10, "own_cost": 400.0})
-    assert not own_beats_mean({**row, "own": 8})
+    assert own_beats(row, "mean_plan")
+    assert not own_beats({**row, "mean_plan": 10}, "mean_plan")  # as many pushes, dearer
+    assert own_beats({**row, "mean_plan": 10, "own_cost": 400.0}, "mean_plan")
+    assert not own_beats({**row, "own": 8}, "mean_plan")
+    assert own_beats({**row, "held_out": 3, "held_out_cost": 1.0}, "held_out")
 
 
-def test_the_reading_says_whether_one_plan_was_enough():
-    from sweep.report_figure6 import _reading
+def test_the_swap_table_names_each_rows_experiment_and_the_reading_one_plans_reach():
+    from sweep.report_figure6 import _reading, swap_table
 
-    row = {"own": 12, "of": 16, "own_cost": 900.0, "best_single": 12}
-    assert "do not need several strategies" in _reading({"a": [row, {**row, "own": 3}]})
-    assert "need more than one strategy" in _reading({"a": [{**row, "best_single": 9}]})
+    row = {
+        "trial": 0, "of": 16, "own": 12, "own_cost": 900.0, "held_out": 12,
+        "held_out_cost": 800.0, "mean_plan": 11, "mean_plan_cost": 950.0,
+        "most_balanced": 12, "best_single": 12, "best_single_cost": 700.0, "best_plan": 4,
+        "own_cheapest": 2, "spread": {"median": 0.01, "max": 0.03}, "exploration_sd": 0.0447,
+    }  # fmt: skip
+    rows = {("5b", "VIP-I"): [{**row, "own": 2}], ("5b from the stiff start", "VIP-I"): [row]}
+    text = swap_table(rows)
+    assert "| VIP-I (5b) | 0 | 2 / 12 / 11 / 12 of 16 |" in text
+    assert "| VIP-I (5b from the stiff start) | 0 | 12 / 12 / 11 / 12 of 16 |" in text
+    assert text.splitlines()[-1].endswith("| no | yes |")  # dearer than held out, beats mean
+    reading = _reading(rows)
+    assert "VIP-I (5b from the stiff start) trial 0" in reading
+    assert "do not need several strategies" in reading
+    rows[("5b from the stiff start", "VIP-I")] = [{**row, "most_balanced": 9, "best_single": 12}]
+    assert "need more than one strategy" in _reading(rows)  # most_balanced, not best_single
