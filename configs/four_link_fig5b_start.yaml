@@ -60,7 +60,8 @@
 # plan for all 16 pushes (population 30 = the batch, its spread VIP's sqrt(0.002), from the
 # same stiff start plan). The report's Figure 6 found VIP's 15 N s policy to be one strategy
 # (the plan averaged over the pushes balances all 16 as cheaply); does a learner without the
-# context do as well?
+# context do as well? popsize is set: left unset, the evaluation at episode 0 (policy()
+# before the first ask) fixes cma's default population, 14 (vip/cmaes.py, 2026-12-18).
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -147,7 +148,7 @@ variants:
     plant: {options: {force_norm: 15.0}}
   CMA-ES sigma0 0.0447 15 N s:
     learner: cmaes
-    hyper: {sigma0: 0.0447}
+    hyper: {sigma0: 0.0447, popsize: 30, report: mean}
     plant: {options: {force_norm: 15.0}}
   C-REPS 15 N s:
     learner: creps
