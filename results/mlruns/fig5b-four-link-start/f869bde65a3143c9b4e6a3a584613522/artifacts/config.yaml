@@ -1,7 +1,7 @@
 name: fig5b-four-link-start
 description: Figure 5b from the stiff upright start - VIP-I (diag), C-REPS, C-CMA-ES.
 seed: 0
-trials: 2
+trials: 3
 plant:
   name: four_link
   options:
@@ -153,3 +153,38 @@ variants:
     sweep:
       budget.situations_per_batch:
       - 1
+  VIP-I sigma2 0.002 one policy a batch N 3000 17.5 N s:
+    projection: I
+    hyper:
+      init_action_var: 0.002
+      N: 3000
+    plant:
+      options:
+        force_norm: 17.5
+    sweep:
+      budget.situations_per_batch:
+      - 1
+  C-REPS var 0.002 15 N s:
+    learner: creps
+    hyper:
+      initial_var: 0.002
+    plant:
+      options:
+        force_norm: 15.0
+  C-CMA-ES sigma0 0.0447 15 N s:
+    learner: ccmaes
+    hyper:
+      sigma0: 0.0447
+    plant:
+      options:
+        force_norm: 15.0
+  C-REPS 15 N s:
+    learner: creps
+    plant:
+      options:
+        force_norm: 15.0
+  C-CMA-ES 15 N s:
+    learner: ccmaes
+    plant:
+      options:
+        force_norm: 15.0
