@@ -111,6 +111,31 @@ def plant_of_point(params: dict):
     return plants.make(params["plant"], **options)
 
 
+def trials_on_their_plants(reader: StoreReader, experiment: str, learner: str | None = None):
+    """``(run, label, params, plant, policy_means)`` of every finished trial that logged its
+    policy means (of ``learner`` only, if given); one plant built per sweep point."""
+    parents: dict[str, tuple] = {}
+    for run, result in finished_with_policy_means(reader, experiment):
+        parent_id = run.data.tags[tracking.PARENT]
+        if parent_id not in parents:
+            parent = reader.client.get_run(parent_id)
+            params = parent.data.params
+            wanted = learner is None or params.get("learner") == learner
+            plant = plant_of_point(params) if wanted else None
+            parents[parent_id] = (parent.info.run_name, params, plant)
+        label, params, plant = parents[parent_id]
+        if plant is not None:
+            yield run, label, params, plant, result["policy_means"]
+
+
+def means_array(policy: dict, param_dim: int) -> np.ndarray:
+    """A trial's logged policy means as rows, NaN where a mean could not be computed."""
+    return np.array(
+        [m if m is not None else np.full(param_dim, np.nan) for m in policy["means"]],
+        dtype=float,
+    )
+
+
 def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[dict]]:
     """Every finished trial's final policy mean simulated at each of its plant's nominal
     pushes (Figure 5b's 16; 4 or 1 on the diagnostics' plants with fewer ``n_forces``).
@@ -126,14 +151,7 @@ def balanced_at_the_end(reader: StoreReader, experiment: str) -> dict[str, list[
     directions.
     """
     out: dict[str, list[dict]] = {}
-    plants_by_parent: dict[str, object] = {}
-    for run, result in finished_with_policy_means(reader, experiment):
-        policy = result["policy_means"]
-        parent_id = run.data.tags[tracking.PARENT]
-        if parent_id not in plants_by_parent:
-            parent = reader.client.get_run(parent_id)
-            plants_by_parent[parent_id] = (parent.info.run_name, plant_of_point(parent.data.params))
-        label, plant = plants_by_parent[parent_id]
+    for run, label, _, plant, policy in trials_on_their_plants(reader, experiment):
         contexts = np.asarray(policy["contexts"], dtype=float)
         usable = [i for i, m in enumerate(policy["means"]) if m is not None]
         which: list[int] = []  # the nominal pushes' indices (the plant's order) it balances
@@ -160,23 +178,10 @@ def swap_by_trial(reader: StoreReader, experiment: str, learner: str) -> dict[st
     nominal push: ``{point label: [{trial, run, own, ..., balanced, cost}, ...]}``, the
     matrices included (:func:`figure6` keeps the drawn trial's only)."""
     out: dict[str, list[dict]] = {}
-    parents: dict[str, tuple] = {}
-    for run, result in finished_with_policy_means(reader, experiment):
-        parent_id = run.data.tags[tracking.PARENT]
-        if parent_id not in parents:
-            parent = reader.client.get_run(parent_id)
-            params = parent.data.params
-            mine = params.get("learner") == learner
-            plant = plant_of_point(params) if mine else None
-            parents[parent_id] = (parent.info.run_name, params, plant)
-        label, params, plant = parents[parent_id]
-        policy = result["policy_means"]
-        if plant is None or len(policy["contexts"]) < 2:
+    for run, label, params, plant, policy in trials_on_their_plants(reader, experiment, learner):
+        if len(policy["contexts"]) < 2:
             continue
-        means = np.array(
-            [m if m is not None else np.full(plant.param_dim, np.nan) for m in policy["means"]],
-            dtype=float,
-        )
+        means = means_array(policy, plant.param_dim)
         row = swap_summary(plant, np.asarray(policy["contexts"], dtype=float), means, params)
         out.setdefault(label, []).append(
             {"trial": int(run.data.tags.get("vip.trial", -1)), "run": run.info.run_id, **row}
@@ -204,12 +209,7 @@ def figure6(reader: StoreReader, experiment: str, n: int = 4, learner: str = "vi
     usable = [i for i, m in enumerate(result["policy_means"]["means"]) if m is not None]
     if not usable:
         raise LookupError(f"trial {run.info.run_id}: no policy mean could be computed")
-    means = np.array(
-        [
-            m if m is not None else np.full(plant.param_dim, np.nan)
-            for m in result["policy_means"]["means"]
-        ]
-    )
+    means = means_array(result["policy_means"], plant.param_dim)
     picks = [usable[k] for k in pick_pushes(contexts[usable], n)]
     fig, axes = plt.subplots(1, len(picks), figsize=(3.6 * len(picks), 4.2), squeeze=False)
     summary = {"trial_run": run.info.run_id, "trial": run.data.tags.get("vip.trial")}

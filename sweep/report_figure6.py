@@ -15,28 +15,19 @@ it is weak evidence).
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 
 import numpy as np
 
 from sweep.report_lines import Context, num, table
-from sweep.report_robots import figure6_run
+from sweep.report_robots import figure6_artifacts
 
 PAPER = "different strategies for different forces"
 SOURCES = {
     "5b": "Figure 5b's settings (the default start, 25 N s)",
     "5b-start": "Figure 5b from the stiff start (ours)",
 }
-
-
-def _load(ctx: Context, key: str):
-    run = figure6_run(ctx, key)
-    directory = ctx.reader.artifact_dir(run) if run is not None else None
-    if directory is None or not (directory / "figure6.json").is_file():
-        return None
-    return run, directory, json.loads((directory / "figure6.json").read_text())
 
 
 def _pushes_table(ctx: Context, directory, pushes: list[dict]) -> str:
@@ -126,7 +117,7 @@ def _reading(by_trial: dict[tuple[str, str], list[dict]]) -> str:
 
 def _source(ctx: Context, key: str) -> tuple[str, dict | None, str | None]:
     """The subsection of one figure6 run, its summary, and its commit."""
-    loaded = _load(ctx, key)
+    loaded = figure6_artifacts(ctx, key)
     if loaded is None:
         return "", None, None
     run, directory, summary = loaded

@@ -256,12 +256,19 @@ def figure6_run(ctx: Context, key: str = "5b"):
     return max(runs, key=lambda r: r.info.start_time) if runs else None
 
 
-def _figure6_summary(ctx: Context, key: str = "5b") -> dict | None:
+def figure6_artifacts(ctx: Context, key: str = "5b"):
+    """``(run, artifact directory, figure6.json)`` of the newest finished ``figure6`` run,
+    None if there is none."""
     run = figure6_run(ctx, key)
     directory = ctx.reader.artifact_dir(run) if run is not None else None
     if directory is None or not (directory / "figure6.json").is_file():
         return None
-    return json.loads((directory / "figure6.json").read_text())
+    return run, directory, json.loads((directory / "figure6.json").read_text())
+
+
+def _figure6_summary(ctx: Context, key: str = "5b") -> dict | None:
+    loaded = figure6_artifacts(ctx, key)
+    return loaded[2] if loaded else None
 
 
 def timing(ctx: Context) -> str:
