@@ -120,6 +120,27 @@ def test_cmaes_population_follows_the_batch_by_default():
     assert learner.es.popsize == 30 and learner.es.countiter == 2
 
 
+def test_cmaes_policy_before_the_first_ask_leaves_the_population_to_the_batch():
+    """Regression (2026-12-18): the evaluation at episode 0 calls ``policy`` before any
+    ``ask``; that fixed cma's default population (6 in 2 dimensions), and the first ask of
+    30 was refused. The preview must also leave the search exactly as without it."""
+    contexts = np.zeros((30, 2))
+
+    def two_generations(preview):
+        # one learner at a time: cma draws from numpy's global generator, seeded when built
+        learner = make("cmaes")
+        if preview:
+            mean, cov = learner.policy([0.0, 0.0])
+            np.testing.assert_allclose(mean, 0.5)
+            np.testing.assert_allclose(cov, 0.3**2 * np.eye(2), rtol=1e-3, atol=1e-12)
+        params = learner.ask(contexts)
+        learner.tell(contexts, params, np.sum((params - 0.3) ** 2, axis=1))
+        assert learner.es.popsize == 30 and learner.es.countiter == 1
+        return learner.ask(contexts)
+
+    np.testing.assert_array_equal(two_generations(preview=True), two_generations(preview=False))
+
+
 def test_cmaes_refuses_a_generation_larger_than_its_population():
     learner = make("cmaes", popsize=12)
     with pytest.raises(ValueError, match="popsize=12"):

@@ -14,6 +14,10 @@ than its population silently pads the recombination weights with zeros, so 30 ep
 per generation with ``cma``'s default of 12 would learn from the best 6 only, with
 learning rates set for 12: a handicapped CMA-ES.)
 
+``cma`` draws from numpy's global generator, seeded (``seed + 1``) when its strategy is
+built; a trial is one learner in its process, so its seed fixes it. Two CMA-ES learners
+interleaved in one process share that generator (tests run them one after the other).
+
 ``policy(context)`` is the search distribution ``N(mean, sigma^2 C)``; with
 ``report="best"`` its mean is the best solution seen so far instead, as the paper plots
 CMA-ES ("we use the maximum value seen so far"). The mean is ``cma``'s ``xfavorite``, the
@@ -59,6 +63,13 @@ class CMAES(Learner):
 
     @property
     def es(self) -> cma.CMAEvolutionStrategy:
+        """``cma``'s strategy. Read before the first ``ask`` with ``popsize`` unset, it is a
+        preview of the starting distribution that is not kept: reading it (as ``policy``
+        does for the evaluation at episode 0) must not fix ``cma``'s default population
+        (14 in 39 dimensions) before the first batch sets it (2026-12-18: it did, and the
+        first ``ask`` of 30 was refused)."""
+        if self._es is None and self._popsize is None:
+            return self._new_strategy(None)
         return self._strategy(None)
 
     def _strategy(self, batch: int | None) -> cma.CMAEvolutionStrategy:
@@ -66,16 +77,19 @@ class CMAES(Learner):
         if self._es is None:
             if self._popsize is None and batch is not None and batch >= 2:
                 self._popsize = batch
-            options = {
-                "bounds": [0.0, 1.0],
-                # cma treats seed 0 as "seed from the clock"; keep runs reproducible
-                "seed": (0 if self.seed is None else self.seed) + 1,
-                "verbose": -9,
-            }
-            if self._popsize is not None:
-                options["popsize"] = self._popsize
-            self._es = cma.CMAEvolutionStrategy(self._mean0(), self._hp["sigma0"], options)
+            self._es = self._new_strategy(self._popsize)
         return self._es
+
+    def _new_strategy(self, popsize: int | None) -> cma.CMAEvolutionStrategy:
+        options = {
+            "bounds": [0.0, 1.0],
+            # cma treats seed 0 as "seed from the clock"; keep runs reproducible
+            "seed": (0 if self.seed is None else self.seed) + 1,
+            "verbose": -9,
+        }
+        if popsize is not None:
+            options["popsize"] = popsize
+        return cma.CMAEvolutionStrategy(self._mean0(), self._hp["sigma0"], options)
 
     def _mean0(self) -> np.ndarray:
         m = self._hp["mean0"]
