@@ -19,6 +19,7 @@ from pathlib import Path
 
 from sweep import report_5a as fig5a
 from sweep import report_cannon as cannon
+from sweep import report_context as context
 from sweep import report_directions as directions
 from sweep import report_figure6 as fig6
 from sweep import report_robots as robots
@@ -57,6 +58,7 @@ def render(
         single.single_push(ctx),
         single.figure_5b_start(ctx),
         directions.directions_section(ctx, feasibility_dir),
+        context.context_section(ctx),
         cannon.sweep_heatmaps(ctx),
         cannon.line_search(ctx),
         fig6.figure_6(ctx),

@@ -1,0 +1,145 @@
+"""Does a push size need the context? Figure 5b-start's one-plan baseline against the
+contextual learners, one push size at a time (ours, not in the paper).
+
+The paper's premise is that the push ``s0`` decides the plan: VIP learns ``pi(w | s0)``. A
+plain CMA-ES (``learner: cmaes``) ignores the push and learns one plan for all 16
+directions; at 15 N s it balanced all 16 (2026-12-18), and the report's Figure 6 swap test
+found VIP's 15 N s policy to be one strategy. Where a push size is small enough for one
+plan, the context buys nothing; this section says, per push size (``plant.force_norm``),
+what one plan reaches against the best contextual line.
+
+Decisions:
+
+- Only lines over the 16 directions with Figure 5b's +-2.5 N s noise are set side by side:
+  the "no noise", "4 directions" and "1 direction" lines pose another task.
+- "Best contextual" is the line with the most pushes counted (median over its trials), then
+  the lowest median final cost, among all contextual lines at that push size (VIP's
+  settings and the peers). Choosing after the fact among several lines favours the
+  contextual side; the reading states it.
+- The costs are compared with :func:`sweep.report_stats.compare` (one plan as the first
+  side: a positive margin means one plan is cheaper); each line's costs are at its own
+  evaluation pushes (the same plant options, so the same draws).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sweep import report_stats
+from sweep.report_lines import Context, line, num, row, table
+from sweep.report_robots import exact_counts
+
+ONE_PLAN = "cmaes"  # the learner that ignores the context
+N_DIRECTIONS = 16
+NOISE = 2.5  # Figure 5b's push noise [N s]
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One line of Figure 5b-start: what it learned, at which push."""
+
+    name: str
+    learner: str
+    force_norm: float
+    counted: tuple[int, ...]  # per trial: nominal pushes its final policy mean balances
+    costs: np.ndarray  # per trial: the final evaluation cost
+
+    @property
+    def counted_median(self) -> float:
+        return float(np.median(self.counted))
+
+    @property
+    def cost_median(self) -> float:
+        return float(np.median(self.costs)) if self.costs.size else float("nan")
+
+
+def by_push_size(entries: list[Entry]) -> list[tuple[float, Entry, Entry]]:
+    """``(force_norm, one plan, best contextual)`` for every push size that has both."""
+    out = []
+    for force in sorted({e.force_norm for e in entries}):
+        here = [e for e in entries if e.force_norm == force and e.counted]
+        one = [e for e in here if e.learner == ONE_PLAN]
+        contextual = [e for e in here if e.learner != ONE_PLAN]
+        if not one or not contextual:
+            continue
+        best = min(contextual, key=lambda e: (-e.counted_median, e.cost_median))
+        out.append((force, max(one, key=lambda e: len(e.counted)), best))
+    return out
+
+
+def reading(one: Entry, best: Entry) -> str:
+    gap = best.counted_median - one.counted_median
+    if gap <= 0:
+        return "one plan is enough" + (f" (one plan balances {-gap:g} more)" if gap < 0 else "")
+    return f"the context balances {gap:g} more"
+
+
+def entries(ctx: Context) -> list[Entry]:
+    """Figure 5b-start's 16-direction lines with the +-2.5 N s noise, with their counts."""
+    exp = ctx.exp("5b-start")
+    counts = exact_counts(ctx, "5b-start")
+    if exp is None or not counts:
+        return []
+    out = []
+    for variant, points in exp.by_variant().items():
+        p0 = points[0]
+        n_forces = int(float(p0.param("plant.n_forces", 0)))
+        noise = float(p0.param("plant.force_noise", "nan"))
+        cost = line(variant, points, "cost")
+        rows = counts.get(p0.label)
+        if n_forces != N_DIRECTIONS or noise != NOISE or cost is None or not rows:
+            continue
+        out.append(
+            Entry(
+                variant,
+                p0.learner,
+                float(p0.param("plant.force_norm")),
+                tuple(int(r["balanced"]) for r in rows),
+                np.asarray(cost.per_trial, dtype=float),
+            )
+        )
+    return out
+
+
+def _counted(e: Entry) -> str:
+    return f"{e.counted_median:g} ({len(e.counted)} trials)"
+
+
+def context_section(ctx: Context) -> str:
+    """The per-push-size table and the summary's row; empty before a one-plan line is
+    counted beside a contextual one."""
+    pairs = by_push_size(entries(ctx))
+    if not pairs:
+        return ""
+    rows, ours = [], []
+    for force, one, best in pairs:
+        sure = report_stats.compare(one.costs, best.costs)
+        cost_cmp = "-" if sure is None else f"{100 * sure.margin:.1f} % (p = {sure.p:.2g})"
+        rows.append(
+            [f"{force:g} N s", _counted(one), num(one.cost_median), f"`{best.name}`"]
+            + [_counted(best), num(best.cost_median), cost_cmp, reading(one, best)]
+        )
+        ours.append(
+            f"{force:g} N s: {one.counted_median:g} ({len(one.counted)}) vs "
+            f"{best.counted_median:g} ({len(best.counted)})"
+        )
+    row(ctx, "5b (context)", "(not in the paper; its premise: the push decides the plan)",
+        "counted of 16 (trials), one plan (CMA-ES) vs the best contextual line: " + "; ".join(ours),
+        "-", [])  # fmt: skip
+    header = ["push", "one plan: counted of 16", "one plan: final cost", "best contextual line"]
+    header += ["its counted of 16", "its final cost", "one plan cheaper by (p)", "reading"]
+    return (
+        "## Does a push size need the context? (ours, Figure 5b-start)\n\n"
+        "Per push size: plain CMA-ES (`learner: cmaes`, population 30, its spread VIP's "
+        "sqrt(0.002), from the same stiff start), which ignores the push and learns one plan "
+        "for all 16 directions, against the contextual line that counts the most pushes "
+        "there (VIP's settings and the peers; chosen after the fact, which favours the "
+        "contextual side). Counted: median over trials of the 16 nominal pushes the final "
+        "plan balances (`vip-sweep figure6 --figure 5b-start`). One plan cheaper by: "
+        "(C_contextual - C_one plan) / |C_contextual| of the median final costs, with a "
+        "one-sided Mann-Whitney U test of one plan's costs being lower (`sweep.report_stats`; "
+        '"-" with fewer than 2 trials a side). Only lines over the 16 directions with the '
+        "+-2.5 N s noise.\n\n" + table(header, rows)
+    )
