@@ -62,9 +62,9 @@
 # (the plan averaged over the pushes balances all 16 as cheaply); does a learner without the
 # context do as well? popsize is set: left unset, the evaluation at episode 0 (policy()
 # before the first ask) fixes cma's default population, 14 (vip/cmaes.py, 2026-12-18).
-# "CMA-ES sigma0 0.0447 20 N s" and "25 N s" (ours): the same one-plan baseline at the larger
-# pushes, each differing from the 15 N s line in force_norm alone: where does one plan for
-# all 16 directions stop being enough, i.e. where does the context start to matter?
+# "CMA-ES sigma0 0.0447 17.5 N s", "20 N s" and "25 N s" (ours): the same one-plan baseline
+# at the larger pushes, each differing from the 15 N s line in force_norm alone: where does
+# one plan for all 16 directions stop being enough, i.e. where does the context matter?
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -153,6 +153,10 @@ variants:
     learner: cmaes
     hyper: {sigma0: 0.0447, popsize: 30, report: mean}
     plant: {options: {force_norm: 15.0}}
+  CMA-ES sigma0 0.0447 17.5 N s:
+    learner: cmaes
+    hyper: {sigma0: 0.0447, popsize: 30, report: mean}
+    plant: {options: {force_norm: 17.5}}
   CMA-ES sigma0 0.0447 20 N s:
     learner: cmaes
     hyper: {sigma0: 0.0447, popsize: 30, report: mean}
