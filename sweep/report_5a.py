@@ -155,15 +155,38 @@ def figure_5a(ctx: Context) -> str:
         + lines_table([x for x in succ.values() if x is not None], {}, "balanced")
     )
     pairs = comparisons(cost, cells, one)
-    return (
-        text
-        + "\n\n"
+    text += (
+        "\n\n"
         + _two_by_two_text(cells)
         + "\n\n"
         + report_stats.how_sure_text(
             pairs, note="; the paper's ~20 % margin is one that a few trials may not show"
         )
     )
+    peers = peer_comparisons(variants, cost)
+    if peers:
+        text += "\n\n" + report_stats.how_sure_text(
+            peers,
+            note="; both with 30 situations a batch, the same budget and seeds",
+            first="VIP-I",
+            second="peer",
+        )
+    return text
+
+
+PEERS = ("creps", "ccmaes")  # today's contextual policy search (vip.creps, vip.ccmaes)
+
+
+def peer_comparisons(variants: dict, cost: dict) -> list[tuple[str, object, object]]:
+    """``(what, VIP-I line, peer line)``: the headline VIP-I against each peer at its
+    defaults (not in the paper; its Figure 5a has the projections only)."""
+    if "VIP-I" not in cost:
+        return []
+    return [
+        (f"VIP-I against {v}", cost["VIP-I"], cost[v])
+        for v, pts in variants.items()
+        if v in cost and pts[0].learner in PEERS
+    ]
 
 
 def comparisons(cost: dict, cells: dict, one: dict) -> list[tuple[str, object, object]]:

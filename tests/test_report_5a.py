@@ -149,3 +149,21 @@ def test_the_summary_names_each_lines_trial_count_where_they_differ():
         trials_column([line("VIP-I", 3, reused=3), line("VIP-M", 10), line("X best so far", 3)])
         == "VIP-I 3/20 (3 reused), VIP-M 10/20"
     )
+
+
+def test_vip_i_is_compared_with_each_peer_and_nothing_else():
+    from types import SimpleNamespace
+
+    from sweep.report_5a import peer_comparisons
+
+    def pts(learner):
+        return [SimpleNamespace(learner=learner)]
+
+    variants = {"VIP-I": pts("vip-i"), "VIP-M": pts("vip-m"), "C-REPS": pts("creps"),
+                "C-CMA-ES": pts("ccmaes"), "C-REPS unfinished": pts("creps")}  # fmt: skip
+    cost = {v: f"line {v}" for v in ("VIP-I", "VIP-M", "C-REPS", "C-CMA-ES")}
+    assert peer_comparisons(variants, cost) == [
+        ("VIP-I against C-REPS", "line VIP-I", "line C-REPS"),
+        ("VIP-I against C-CMA-ES", "line VIP-I", "line C-CMA-ES"),
+    ]
+    assert peer_comparisons(variants, {"C-REPS": "line C-REPS"}) == []
