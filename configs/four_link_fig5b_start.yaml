@@ -61,7 +61,8 @@
 # same stiff start plan). The report's Figure 6 found VIP's 15 N s policy to be one strategy
 # (the plan averaged over the pushes balances all 16 as cheaply); does a learner without the
 # context do as well? popsize is set: left unset, the evaluation at episode 0 (policy()
-# before the first ask) fixes cma's default population, 14 (vip/cmaes.py, 2026-12-18).
+# before the first ask) fixed cma's default population, 14, and the first ask of 30 failed
+# (vip/cmaes.py; fixed after these lines ran, 2026-12-18: the population follows the batch).
 # "CMA-ES sigma0 0.0447 17.5 N s", "20 N s" and "25 N s" (ours): the same one-plan baseline
 # at the larger pushes, each differing from the 15 N s line in force_norm alone: where does
 # one plan for all 16 directions stop being enough, i.e. where does the context matter?
