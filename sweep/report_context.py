@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import plants
 from sweep import report_stats
 from sweep.report_lines import Context, line, num, row, table
 from sweep.report_robots import exact_counts
@@ -83,10 +84,19 @@ def entries(ctx: Context) -> list[Entry]:
     if exp is None or not counts:
         return []
     out = []
+    defaults = plants.defaults("four_link")  # a store logs only the options a config sets
     for variant, points in exp.by_variant().items():
         p0 = points[0]
-        n_forces = int(float(p0.param("plant.n_forces", 0)))
-        noise = float(p0.param("plant.force_noise", "nan"))
+
+        def option(key, p0=p0):
+            value = p0.param(f"plant.{key}", defaults.get(key))
+            return float("nan") if value in (None, "None") else float(value)
+
+        n_forces, noise, force_norm = (
+            option("n_forces"),
+            option("force_noise"),
+            option("force_norm"),
+        )
         cost = line(variant, points, "cost")
         rows = counts.get(p0.label)
         if n_forces != N_DIRECTIONS or noise != NOISE or cost is None or not rows:
@@ -95,7 +105,7 @@ def entries(ctx: Context) -> list[Entry]:
             Entry(
                 variant,
                 p0.learner,
-                float(p0.param("plant.force_norm")),
+                force_norm,
                 tuple(int(r["balanced"]) for r in rows),
                 np.asarray(cost.per_trial, dtype=float),
             )
