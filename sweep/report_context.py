@@ -29,12 +29,12 @@ import numpy as np
 
 import plants
 from sweep import report_stats
+from sweep.report_directions import N_DIRECTIONS
 from sweep.report_lines import Context, line, num, row, table
 from sweep.report_robots import exact_counts
 
 ONE_PLAN = "cmaes"  # the learner that ignores the context
-N_DIRECTIONS = 16
-NOISE = 2.5  # Figure 5b's push noise [N s]
+WANTED = ("n_forces", "force_noise", "force_norm")  # the push options the section reads
 
 
 @dataclass(frozen=True)
@@ -84,33 +84,33 @@ def entries(ctx: Context) -> list[Entry]:
     if exp is None or not counts:
         return []
     out = []
-    defaults = plants.defaults("four_link")  # a store logs only the options a config sets
     for variant, points in exp.by_variant().items():
         p0 = points[0]
-
-        def option(key, p0=p0):
-            value = p0.param(f"plant.{key}", defaults.get(key))
-            return float("nan") if value in (None, "None") else float(value)
-
-        n_forces, noise, force_norm = (
-            option("n_forces"),
-            option("force_noise"),
-            option("force_norm"),
-        )
+        # a store logs only the options a config sets; the plant's defaults are Figure 5b's
+        defaults = plants.defaults(p0.param("plant"))
+        logged = {k[len("plant.") :]: v for k, v in p0.params.items() if k.startswith("plant.")}
+        options = {k: _number({**defaults, **logged}.get(k)) for k in WANTED}
+        noise = float(defaults["force_noise"])  # Figure 5b's +-2.5 N s
         cost = line(variant, points, "cost")
         rows = counts.get(p0.label)
-        if n_forces != N_DIRECTIONS or noise != NOISE or cost is None or not rows:
+        figure_5b_task = options["n_forces"] == N_DIRECTIONS and options["force_noise"] == noise
+        if not figure_5b_task or cost is None or not rows:
             continue
         out.append(
             Entry(
                 variant,
                 p0.learner,
-                force_norm,
+                options["force_norm"],
                 tuple(int(r["balanced"]) for r in rows),
                 np.asarray(cost.per_trial, dtype=float),
             )
         )
     return out
+
+
+def _number(value) -> float:
+    """A logged option as a number; NaN for ``None`` (``n_forces: null``: fresh pushes)."""
+    return float("nan") if value in (None, "None") else float(value)
 
 
 def _counted(e: Entry) -> str:
