@@ -28,9 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 
 import plants
+from sweep import report_plots as plots
 from sweep import report_stats
 from sweep.report_directions import N_DIRECTIONS
-from sweep.report_lines import Context, line, num, row, table
+from sweep.report_lines import Context, Line, line, num, row, table
 from sweep.report_robots import exact_counts
 
 ONE_PLAN = "cmaes"  # the learner that ignores the context
@@ -46,6 +47,7 @@ class Entry:
     force_norm: float
     counted: tuple[int, ...]  # per trial: nominal pushes its final policy mean balances
     costs: np.ndarray  # per trial: the final evaluation cost
+    cost_line: Line | None = None  # its cost curve: trials, budget, time and commits
 
     @property
     def counted_median(self) -> float:
@@ -103,6 +105,7 @@ def entries(ctx: Context) -> list[Entry]:
                 options["force_norm"],
                 tuple(int(r["balanced"]) for r in rows),
                 np.asarray(cost.per_trial, dtype=float),
+                cost,
             )
         )
     return out
@@ -114,13 +117,35 @@ def _number(value) -> float:
 
 
 def _counted(e: Entry) -> str:
-    return f"{e.counted_median:g} ({len(e.counted)} trials)"
+    n = len(e.counted)
+    return f"{e.counted_median:g} ({n} trial{'' if n == 1 else 's'})"
+
+
+def _figure(ctx: Context, pairs, entries_: list[Entry]) -> str:
+    """Counted pushes against the push size: one plan, the best contextual line, and the
+    other contextual lines' medians; the PNG's markdown."""
+    shown = {e.name for _, one, best in pairs for e in (one, best)}
+    sides = {
+        "one plan (CMA-ES)": [(f, one.counted) for f, one, _ in pairs],
+        "best contextual line": [(f, best.counted) for f, _, best in pairs],
+    }
+    sizes = {f for f, _, _ in pairs}
+    others = [
+        (e.force_norm, e.counted_median)
+        for e in entries_
+        if e.learner != ONE_PLAN and e.name not in shown and e.force_norm in sizes and e.counted
+    ]
+    path, rel = ctx.png("figure5b_start_context")
+    title = "Figure 5b-start: one plan against the context, per push size"
+    plots.save(plots.counts_by_push(sides, others, title, N_DIRECTIONS), path)
+    return f"![]({rel})\n\n"
 
 
 def context_section(ctx: Context) -> str:
     """The per-push-size table and the summary's row; empty before a one-plan line is
     counted beside a contextual one."""
-    pairs = by_push_size(entries(ctx))
+    found = entries(ctx)
+    pairs = by_push_size(found)
     if not pairs:
         return ""
     rows, ours = [], []
@@ -137,12 +162,13 @@ def context_section(ctx: Context) -> str:
         )
     row(ctx, "5b (context)", "(not in the paper; its premise: the push decides the plan)",
         "counted of 16 (trials), one plan (CMA-ES) vs the best contextual line: " + "; ".join(ours),
-        "-", [])  # fmt: skip
+        "-", [e.cost_line for _, one, best in pairs for e in (one, best)])  # fmt: skip
     header = ["push", "one plan: counted of 16", "one plan: final cost", "best contextual line"]
     header += ["its counted of 16", "its final cost", "one plan cheaper by (p)", "reading"]
     return (
         "## Does a push size need the context? (ours, Figure 5b-start)\n\n"
-        "Per push size: plain CMA-ES (`learner: cmaes`, population 30, its spread VIP's "
+        + _figure(ctx, pairs, found)
+        + "Per push size: plain CMA-ES (`learner: cmaes`, population 30, its spread VIP's "
         "sqrt(0.002), from the same stiff start), which ignores the push and learns one plan "
         "for all 16 directions, against the contextual line that counts the most pushes "
         "there (VIP's settings and the peers; chosen after the fact, which favours the "

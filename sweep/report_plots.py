@@ -107,6 +107,33 @@ def heatmaps(
     return fig
 
 
+def counts_by_push(sides: dict, others, title: str, n_of: int = 16):
+    """Counted pushes (of ``n_of``) against the push size: ``sides`` ``{label: [(size,
+    per-trial counts)]}``, each drawn as its trials (dots) and their medians (a line);
+    ``others`` ``[(size, median)]``, every other line's median, in grey. Trials are drawn
+    as crosses beside their median, each side shifted a little so that they do not hide
+    one another."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    if others:
+        xs, ys = zip(*others, strict=True)
+        ax.plot(xs, ys, "o", color="0.75", ms=4, label="other contextual lines (median)")
+    for k, (label, points) in enumerate(sides.items()):
+        colour = COLORS[k % len(COLORS)]
+        shift = 0.3 * (k - (len(sides) - 1) / 2)  # side by side, not on top of each other
+        for size, counts in points:
+            ax.plot([size + shift] * len(counts), counts, "x", color=colour, alpha=0.7, ms=5)
+        sizes = [size for size, _ in points]
+        ax.plot(sizes, [np.median(c) for _, c in points], "-o", color=colour, label=label)
+    ax.axhline(0.9 * n_of, color="gray", ls=":", lw=1, label=f"90 % of {n_of}")
+    ax.set_xticks(sorted({size for points in sides.values() for size, _ in points}))
+    ax.set(xlabel="push size [N s]", ylabel=f"pushes counted (of {n_of})", ylim=(-0.5, n_of + 0.5))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
 def save(fig, path) -> None:
     fig.savefig(path, dpi=100, bbox_inches="tight")
     plt.close(fig)

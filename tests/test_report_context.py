@@ -6,11 +6,14 @@ from __future__ import annotations
 import numpy as np
 
 from sweep import report_context as rc
-from sweep.report_lines import Context
+from sweep.report_lines import Context, Line
 
 
 def _e(name, learner, force, counted, costs):
-    return rc.Entry(name, learner, force, tuple(counted), np.asarray(costs, dtype=float))
+    costs = np.asarray(costs, dtype=float)
+    n = costs.size
+    cost_line = Line(name, np.arange(2), {}, (1.0,) * 3, n, 3, "60000 ep x 30", 60.0, [name])
+    return rc.Entry(name, learner, force, tuple(counted), costs, cost_line)
 
 
 ENTRIES = [
@@ -34,9 +37,9 @@ def test_each_push_size_with_both_sides_gets_one_plan_and_the_best_contextual_li
     assert rc.reading(pairs[1][1], pairs[1][2]) == "the context balances 1.5 more"
 
 
-def test_the_section_compares_the_costs_and_adds_a_summary_row(monkeypatch):
+def test_the_section_compares_the_costs_and_adds_a_summary_row(monkeypatch, tmp_path):
     monkeypatch.setattr(rc, "entries", lambda ctx: ENTRIES)
-    ctx = Context(reader=None, out=None, png_dir="")
+    ctx = Context(reader=None, out=tmp_path, png_dir="")
     text = rc.context_section(ctx)
     # one plan's median 600 against VIP's 3700: cheaper by 83.8 %, all 3 below all 3
     assert (
@@ -44,8 +47,16 @@ def test_the_section_compares_the_costs_and_adds_a_summary_row(monkeypatch):
         in text
     )
     assert (
-        "| 25 N s | 1.5 (2 trials) | 2.05e+04 | `VIP 25 b` | 3 (1 trials) | 2.5e+04 | - |" in text
+        "| 25 N s | 1.5 (2 trials) | 2.05e+04 | `VIP 25 b` | 3 (1 trial) | 2.5e+04 | - |" in text
     )
-    assert ctx.rows[0]["ours"].endswith("15 N s: 16 (3) vs 15 (3); 25 N s: 1.5 (2) vs 3 (1)")
+    summary = ctx.rows[0]
+    assert summary["ours"].endswith("15 N s: 16 (3) vs 15 (3); 25 N s: 1.5 (2) vs 3 (1)")
+    # the summary names the trials, budget and commits of the four lines it compares
+    assert summary["trials"] == "CMA 15 3/3, VIP 15 3/3, CMA 25 2/3, VIP 25 b 1/3"
+    assert summary["budget"] == "60000 ep x 30"
+    assert summary["commit"] == "CMA 15, CMA 25, VIP 15, VIP 25 b"
+    # the figure: counted pushes against the push size, drawn and linked
+    assert "![](/figure5b_start_context.png)" in text
+    assert (tmp_path / "figure5b_start_context.png").stat().st_size > 0
     monkeypatch.setattr(rc, "entries", lambda ctx: ENTRIES[1:3])
     assert rc.context_section(Context(reader=None, out=None, png_dir="")) == ""
