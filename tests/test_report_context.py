@@ -46,9 +46,7 @@ def test_the_section_compares_the_costs_and_adds_a_summary_row(monkeypatch, tmp_
         "| 15 N s | 16 (3 trials) | 600 | `VIP 15` | 15 (3 trials) | 3.7e+03 | 83.8 % (p = 0.05)"
         in text
     )
-    assert (
-        "| 25 N s | 1.5 (2 trials) | 2.05e+04 | `VIP 25 b` | 3 (1 trial) | 2.5e+04 | - |" in text
-    )
+    assert "| 25 N s | 1.5 (2 trials) | 2.05e+04 | `VIP 25 b` | 3 (1 trial) | 2.5e+04 | - |" in text
     summary = ctx.rows[0]
     assert summary["ours"].endswith("15 N s: 16 (3) vs 15 (3); 25 N s: 1.5 (2) vs 3 (1)")
     # the summary names the trials, budget and commits of the four lines it compares
