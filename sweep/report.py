@@ -25,6 +25,7 @@ from sweep import report_figure6 as fig6
 from sweep import report_robots as robots
 from sweep import report_robustness as robust
 from sweep import report_single_push as single
+from sweep import report_sweeps as sweeps
 from sweep import report_tables as tables
 from sweep.report_data import StoreReader
 from sweep.report_lines import Context
@@ -59,7 +60,8 @@ def render(
         single.figure_5b_start(ctx),
         directions.directions_section(ctx, feasibility_dir),
         context.context_section(ctx),
-        cannon.sweep_heatmaps(ctx),
+        sweeps.sweep_heatmaps(ctx),
+        sweeps.two_link_sweep(ctx),
         cannon.line_search(ctx),
         fig6.figure_6(ctx),
         robots.timing(ctx),

@@ -1,5 +1,5 @@
-"""The report's Cannon sections: Figures 1 and 2, Figure 3 (+ FD-PG), the 2x2, the sweep,
-the line search."""
+"""The report's Cannon sections: Figures 1 and 2, Figure 3 (+ FD-PG), the 2x2, the line
+search (the Cannon sweep is in :mod:`sweep.report_sweeps`)."""
 
 from __future__ import annotations
 
@@ -230,56 +230,6 @@ def _pairs(cells: dict) -> list:
     ]
 
 
-def sweep_heatmaps(ctx: Context) -> str:
-    exp = ctx.exp("sweep")
-    if exp is None:
-        return ctx.not_run("sweep", "(not in the paper)", "sweep")
-    recs = []
-    for p in exp.points:
-        x = line(p.label, [p], "distance")
-        if x is None:
-            continue
-        proj = "VIP-I" if p.learner == "vip-i" else "VIP-M"
-        recs.append(
-            (
-                proj,
-                float(p.param("N")),
-                float(p.param("n_act")),
-                float(p.param("P_z")),
-                x.final[0],
-                x.n_trials,
-                x,
-            )
-        )
-    if not recs:
-        return ctx.not_run("sweep", "(not in the paper)", "sweep")
-    n_acts, pzs = sorted({r[2] for r in recs}), sorted({r[3] for r in recs})
-    panels = {}
-    for proj, N, n_act, P_z, value, _, _ in recs:
-        grid = panels.setdefault((proj, f"{N:g}"), np.full((len(n_acts), len(pzs)), np.nan))
-        grid[n_acts.index(n_act), pzs.index(P_z)] = value
-    path, rel = ctx.png("sweep_cannon_heatmaps")
-    title = "Cannon sweep: final median distance [m] per (n_act, P_z)"
-    plots.save(plots.heatmaps(panels, n_acts, pzs, "n_act", "P_z", title, "distance [m]"), path)
-    sens = sensitivity(recs)
-    min_trials = min(r[5] for r in recs)
-    best = min(recs, key=lambda r: r[4])
-    row(
-        ctx,
-        "sweep",
-        "(not in the paper)",
-        f"best {best[6].name}: {num(best[4])} m; {len(recs)} points",
-        f">= 10 trials a point: {yes(min_trials >= 10)}",
-        [r[6] for r in recs[:1]],
-    )
-    return (
-        f"## The sweep the paper does not show (`{ctx.config('sweep')}`)\n\n![]({rel})\n\n"
-        "Sensitivity: the median over all other settings of the final median distance [m], "
-        "per value of each hyperparameter, and the ratio of the worst to the best value:\n\n"
-        + table(["hyperparameter", "median final distance per value", "worst / best"], sens)
-    )
-
-
 def line_search(ctx: Context) -> str:
     """VIP-I with the default line search against "bb" (ours, see vip.optimize)."""
     exp = ctx.exp("ls")
@@ -316,36 +266,3 @@ def line_search(ctx: Context) -> str:
         "CPU seconds of the trial process, median over trials (shared machine):\n\n"
         + table(["line_search", "final distance [m]", "trials", "CPU s / trial", "commit"], rows)
     )
-
-
-def sensitivity(recs: list) -> list[list[str]]:
-    """Per hyperparameter: the median over all other settings of the points' final median
-    distance, per value, and the worst / best ratio. ``recs``: (projection, N, n_act, P_z,
-    final median, trials, line) per sweep point."""
-    names = ["projection", "N", "n_act", "P_z"]
-    sens = []
-    for k, name in enumerate(names):
-        values = {}
-        for r in recs:
-            values.setdefault(r[0], set()).add(r[k])
-        # a setting one projection does not sweep (P_z: an I-projection option; VIP-M's
-        # points carry its default) says nothing about it: those points stay out of its row
-        used = [r for r in recs if k == 0 or len(values[r[0]]) > 1] or recs  # or unswept
-        if len(used) < len(recs):
-            name += f" ({', '.join(sorted({str(r[0]) for r in used}))} only)"
-        by = {}
-        for r in used:
-            by.setdefault(r[k], []).append(r[4])
-        meds = {v: float(np.median(x)) for v, x in by.items()}
-        spread = max(meds.values()) / max(min(meds.values()), 1e-12)
-        sens.append(
-            [
-                name,
-                ", ".join(
-                    f"{v if isinstance(v, str) else f'{v:g}'}: {num(m)}"
-                    for v, m in sorted(meds.items())
-                ),
-                num(spread),
-            ]
-        )
-    return sens

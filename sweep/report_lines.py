@@ -24,6 +24,7 @@ EXPERIMENTS = {
     "5a": ("fig5a-two-link-multi-force", "two_link_fig5a"),
     "5b": ("fig5b-four-link", "four_link_fig5b"),
     "sweep": ("sweep-cannon-nact-pz-n", "sweep_cannon"),
+    "sweep2": ("sweep-two-link-nact-pz", "sweep_two_link"),
     "ls": ("cannon-line-search", "cannon_line_search"),
     "single": ("four-link-single-push", "four_link_single"),
     "ladder": ("four-link-push-ladder", "four_link_ladder"),

@@ -86,6 +86,31 @@ SETTINGS_4A = {
     },
 }
 
+# Figure 5a's VIP-I and VIP-M, and the 2-link sweep around them (sweep_two_link.yaml in small)
+FIG5A = {
+    "name": "fig5a-two-link-multi-force-smoke",
+    "seed": 0,
+    "trials": 1,
+    "plant": {"name": "two_link", "options": {"force_range": [0.0, 25.0]}},
+    "budget": {"episodes": 12, "batch_size": 6},
+    "evaluation": {"every": 6, "n_eval": 2},
+    "metric": "success",
+    "learner": {
+        "name": "vip-i",
+        "hyper": {"L": 2, "n_act": 5, "P_z": 300, "learn_sigma": False, "init_action_var": 0.05},
+    },
+    "variants": {"VIP-I": {"projection": "I"}, "VIP-M": {"projection": "M"}},
+}
+SWEEP_2L = {
+    **FIG5A,
+    "name": "sweep-two-link-nact-pz-smoke",
+    "sweep": {"n_act": [2, 5]},
+    "variants": {
+        "VIP-I": {"projection": "I", "sweep": {"P_z": [10, 300]}},
+        "VIP-M": {"projection": "M"},
+    },
+}
+
 LINE_SEARCH = {
     "name": "cannon-line-search-smoke",
     "seed": 0,
@@ -105,7 +130,7 @@ def store(ray_cluster, tmp_path_factory):
     return write_store(
         ray_cluster,
         tmp_path_factory.mktemp("store"),
-        (FIG3, FIG4A, SIGMA_4A, SETTINGS_4A, LINE_SEARCH),
+        (FIG3, FIG4A, SIGMA_4A, SETTINGS_4A, LINE_SEARCH, FIG5A, SWEEP_2L),
     )
 
 
@@ -185,6 +210,37 @@ def test_figure_4a_settings_diagnostic_has_its_heat_map_and_enters_the_check(sto
     summary = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
     check = next(r for r in summary if r["figure"] == "4a")["check"]
     assert f"; {best} (settings diagnostic, 1/1, lowest of 4): {num(finals[best])}" in check
+
+
+def test_two_link_sweep_has_its_heat_map_table_and_figure_5a_beside_its_setting(store, tmp_path):
+    from sweep.report_lines import num
+
+    title = "## The sweep the paper does not show, 2-link multi-force"
+    md, section = rendered(store, tmp_path, title)
+    assert "configs/sweep_two_link_smoke.yaml" in section
+    rows = [r for r in section.splitlines() if r.startswith(("| VIP-I |", "| VIP-M |"))]
+    assert len(rows) == 6 and all("| 1/1 |" in r for r in rows)
+    assert "but for the swept value (12 ep x 6)" in section
+    assert [r.split(" | ")[2] for r in rows if r.startswith("| VIP-M |")] == ["-", "-"]
+    png = tmp_path / "docs" / "reproduction" / "sweep_two_link_heatmap.png"
+    assert "(reproduction/sweep_two_link_heatmap.png)" in section and png.stat().st_size > 5000
+    assert "| P_z (VIP-I only) |" in section and "| n_act |" in section
+    # the points at Figure 5a's settings are Figure 5a's lines: the same seed, the same code
+    points = {
+        p.label: p for p in StoreReader(store).experiment("sweep-two-link-nact-pz-smoke").points
+    }
+    fig5a = StoreReader(store).experiment("fig5a-two-link-multi-force-smoke").by_variant()
+    for name, label in (("VIP-I", "VIP-I n_act=5 P_z=300"), ("VIP-M", "VIP-M n_act=5")):
+        (mine,) = [p for lbl, p in points.items() if lbl.replace(",", "") == label]
+        here, there = mine.series("cost")[0, -1], fig5a[name][0].series("cost")[0, -1]
+        assert here == there
+        assert (
+            f"is Figure 5a's {name} (final cost here / there): trial 0 {num(here)} / {num(there)}"
+            in section
+        )
+    summary = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
+    (sweep_row,) = [r for r in summary if r["figure"] == "sweep (2-link)"]
+    assert sweep_row["check"] == ">= 3 trials a point: **no**" and "6 points" in sweep_row["ours"]
 
 
 def test_best_train_cost_is_the_running_minimum_of_the_trials_costs(store):

@@ -1,0 +1,204 @@
+"""The sweeps the paper does not show (issue 8): which settings VIP is sensitive to.
+
+- The Cannon (``configs/sweep_cannon.yaml``): projection x ``n_act`` x ``P_z`` x ``N`` at
+  Figure 3's budget, heat maps of the final median distance per (``n_act``, ``P_z``), one
+  per ``N`` and projection.
+- The 2-link multi-force task of Figure 5a (``configs/sweep_two_link.yaml``): VIP-I over
+  ``n_act`` x ``P_z``, VIP-M over ``n_act`` (``P_z`` is an I-projection option), at
+  Figure 5a's budget; a heat map of VIP-I's final median cost, a table of every point with
+  its success rate, and Figure 5a's own lines over the same trials beside the point that
+  is their setting.
+
+Each has a sensitivity table: per hyperparameter, the median over all other settings of
+the points' final medians, per value, and the worst / best ratio.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sweep import report_plots as plots
+from sweep.report_lines import Context, duration, line, num, row, table, yes
+
+CANNON = ("projection", "N", "n_act", "P_z")  # the Cannon sweep's settings, in recs order
+TWO_LINK = ("projection", "n_act", "P_z")  # the 2-link sweep's
+TWO_LINK_TRIALS = 3  # the trials a point the 2-link sweep's check asks for
+
+
+def _projection(point) -> str:
+    return "VIP-I" if point.learner == "vip-i" else "VIP-M"
+
+
+def sweep_heatmaps(ctx: Context) -> str:
+    """The Cannon sweep's section and summary row."""
+    exp = ctx.exp("sweep")
+    if exp is None:
+        return ctx.not_run("sweep", "(not in the paper)", "sweep")
+    recs = []
+    for p in exp.points:
+        x = line(p.label, [p], "distance")
+        if x is None:
+            continue
+        setting = (float(p.param("N")), float(p.param("n_act")), float(p.param("P_z")))
+        recs.append((_projection(p), *setting, x.final[0], x.n_trials, x))
+    if not recs:
+        return ctx.not_run("sweep", "(not in the paper)", "sweep")
+    n_acts, pzs = sorted({r[2] for r in recs}), sorted({r[3] for r in recs})
+    panels = {}
+    for proj, N, n_act, P_z, value, _, _ in recs:
+        grid = panels.setdefault((proj, f"{N:g}"), np.full((len(n_acts), len(pzs)), np.nan))
+        grid[n_acts.index(n_act), pzs.index(P_z)] = value
+    path, rel = ctx.png("sweep_cannon_heatmaps")
+    title = "Cannon sweep: final median distance [m] per (n_act, P_z)"
+    plots.save(plots.heatmaps(panels, n_acts, pzs, "n_act", "P_z", title, "distance [m]"), path)
+    sens = sensitivity(recs)
+    min_trials = min(r[5] for r in recs)
+    best = min(recs, key=lambda r: r[4])
+    row(
+        ctx,
+        "sweep",
+        "(not in the paper)",
+        f"best {best[6].name}: {num(best[4])} m; {len(recs)} points",
+        f">= 10 trials a point: {yes(min_trials >= 10)}",
+        [r[6] for r in recs[:1]],
+    )
+    return (
+        f"## The sweep the paper does not show (`{ctx.config('sweep')}`)\n\n![]({rel})\n\n"
+        "Sensitivity: the median over all other settings of the final median distance [m], "
+        "per value of each hyperparameter, and the ratio of the worst to the best value:\n\n"
+        + table(["hyperparameter", "median final distance per value", "worst / best"], sens)
+    )
+
+
+def two_link_sweep(ctx: Context) -> str:
+    """The 2-link multi-force sweep's section and summary row; "not run yet" before it.
+
+    Decisions: VIP-M's points are in the table and the projection's sensitivity row, not in
+    the heat map (it has no ``P_z`` axis); the success rate (the balanced fraction of the
+    evaluated policy) is beside the cost in the table, since the cost of a fall dominates
+    the median cost (Figure 5a reports both).
+    """
+    exp = ctx.exp("sweep2")
+    if exp is None:
+        return ctx.not_run("sweep (2-link)", "(not in the paper)", "sweep2")
+    recs, rows = [], []
+    for p in exp.points:
+        cost, success = line(p.label, [p], "cost"), line(p.label, [p], "success")
+        if cost is None:
+            continue
+        proj = _projection(p)
+        n_act, P_z = float(p.param("n_act")), float(p.param("P_z"))
+        recs.append((proj, n_act, P_z, cost.final[0], cost.n_trials, cost))
+        rows.append(
+            [proj, f"{n_act:g}", f"{P_z:g}" if proj == "VIP-I" else "-", cost.final_text]
+            + ["-" if success is None else success.final_text, cost.trials_text]
+            + [duration(cost.seconds), cost.commit_text()]
+        )
+    if not recs:
+        return ctx.not_run("sweep (2-link)", "(not in the paper)", "sweep2")
+    config = ctx.config("sweep2")
+    text = f"## The sweep the paper does not show, 2-link multi-force (`{config}`)\n\n"
+    vip_i = [r for r in recs if r[0] == "VIP-I"]
+    if vip_i:
+        n_acts, pzs = sorted({r[1] for r in vip_i}), sorted({r[2] for r in vip_i})
+        grid = np.full((len(n_acts), len(pzs)), np.nan)
+        for _, n_act, P_z, value, _, _ in vip_i:
+            grid[n_acts.index(n_act), pzs.index(P_z)] = value
+        counts = sorted({r[4] for r in vip_i})
+        k = "-".join(str(n) for n in sorted({counts[0], counts[-1]}))
+        title = f"2-link multi-force: VIP-I's final median cost per (n_act, P_z), {k} trial(s)"
+        path, rel = ctx.png("sweep_two_link_heatmap")
+        panels = {("VIP-I", f"{exp.points[0].param('episodes')}"): grid}
+        plots.save(
+            plots.heatmaps(panels, n_acts, pzs, "n_act", "P_z", title, "cost", "episodes"), path
+        )
+        text += f"![]({rel})\n\n"
+    best = min(recs, key=lambda r: r[3])
+    min_trials = min(r[4] for r in recs)
+    row(
+        ctx,
+        "sweep (2-link)",
+        "(not in the paper)",
+        f"best {best[5].name}: cost {num(best[3])}; {len(recs)} points",
+        f">= {TWO_LINK_TRIALS} trials a point: {yes(min_trials >= TWO_LINK_TRIALS)}",
+        [r[5] for r in recs],
+    )
+    header = ["projection", "n_act", "P_z", "final cost", "final balanced", "trials"]
+    header += ["time/trial", "commit"]
+    sens = sensitivity(recs, TWO_LINK)
+    return (
+        text + "Every point is Figure 5a's setting (forces U[0, 25] N s, 30 situations a batch) "
+        f"but for the swept value ({recs[0][5].budget}); the same seeds at every point. "
+        "Final cost and balanced fraction, median [25 %, 75 %] over trials:\n\n"
+        + table(header, sorted(rows))
+        + "\n\n"
+        + _against_5a(ctx, exp)
+        + "Sensitivity: the median over all other settings of the final median cost, per "
+        "value of each hyperparameter, and the ratio of the worst to the best value:\n\n"
+        + table(["hyperparameter", "median final cost per value", "worst / best"], sens)
+    )
+
+
+def _final_by_trial(point) -> dict[int, float]:
+    costs = point.series("cost")
+    return {} if costs is None else dict(zip(point.trial_index, costs[:, -1], strict=True))
+
+
+def _setting(point) -> tuple:
+    """What a 2-link sweep point sets: the learner, ``n_act`` and, for VIP-I, ``P_z``."""
+    n_act = (float(point.param("n_act", "nan")),)
+    return (point.learner, *n_act) + (
+        (float(point.param("P_z", "nan")),) if point.learner == "vip-i" else ()
+    )
+
+
+def _against_5a(ctx: Context, exp) -> str:
+    """Figure 5a's VIP-I and VIP-M beside the sweep's points at their settings, trial by
+    trial (the same seeds and settings; equal numbers where the code version is equal)."""
+    fig5a = ctx.exp("5a")
+    variants = {} if fig5a is None else fig5a.by_variant()
+    here = {_setting(p): p for p in exp.points}
+    found = []
+    for name in ("VIP-I", "VIP-M"):
+        theirs = variants.get(name, [None])[0]
+        mine = None if theirs is None else here.get(_setting(theirs))
+        if mine is None:
+            continue
+        a, b = _final_by_trial(mine), _final_by_trial(theirs)
+        cells = "; ".join(f"trial {i} {num(a[i])} / {num(b[i])}" for i in a if i in b)
+        if cells:
+            found.append(f"`{mine.label}` is Figure 5a's {name} (final cost here / there): {cells}")
+    return ("; ".join(found) + ".\n\n") if found else ""
+
+
+def sensitivity(recs: list, names: tuple[str, ...] = CANNON) -> list[list[str]]:
+    """Per hyperparameter: the median over all other settings of the points' final median,
+    per value, and the worst / best ratio. ``recs``: the settings in the order of ``names``
+    (the projection first), then the final median, the trials and the line, per point."""
+    value_at = len(names)
+    sens = []
+    for k, name in enumerate(names):
+        values = {}
+        for r in recs:
+            values.setdefault(r[0], set()).add(r[k])
+        # a setting one projection does not sweep (P_z: an I-projection option; VIP-M's
+        # points carry its default) says nothing about it: those points stay out of its row
+        used = [r for r in recs if k == 0 or len(values[r[0]]) > 1] or recs  # or unswept
+        if len(used) < len(recs):
+            name += f" ({', '.join(sorted({str(r[0]) for r in used}))} only)"
+        by = {}
+        for r in used:
+            by.setdefault(r[k], []).append(r[value_at])
+        meds = {v: float(np.median(x)) for v, x in by.items()}
+        spread = max(meds.values()) / max(min(meds.values()), 1e-12)
+        sens.append(
+            [
+                name,
+                ", ".join(
+                    f"{v if isinstance(v, str) else f'{v:g}'}: {num(m)}"
+                    for v, m in sorted(meds.items())
+                ),
+                num(spread),
+            ]
+        )
+    return sens
