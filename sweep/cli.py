@@ -305,12 +305,20 @@ def report(out_dir, feasibility_dir, smoke, tracking_uri, store):
 @cli.command()
 @click.option("--store", required=True, help="The store to copy (a directory).")
 @click.option("--out", "out_dir", required=True, help="Where the slim copy goes (e.g. results).")
-def slim(store, out_dir):
+@click.option(
+    "--max-steps",
+    type=click.IntRange(min=2),
+    default=None,
+    help="Thin each sweep point's median/quartile curves (the MLflow UI's charts) to at most "
+    "this many evenly spaced steps, first and last kept; the report reads the trials' "
+    "curve.json. Default: keep every step.",
+)
+def slim(store, out_dir, max_steps):
     """Copy a store without per-trial metric histories, small enough to commit."""
     from sweep.store_tools import slim as do_slim
 
     try:
-        sizes = do_slim(store_for_reading(store, None), out_dir)
+        sizes = do_slim(store_for_reading(store, None), out_dir, max_steps=max_steps)
     except FileExistsError as exc:
         click.echo(f"vip-sweep: {exc}", err=True)
         sys.exit(2)

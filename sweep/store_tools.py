@@ -13,6 +13,15 @@ wherever the repository is cloned.
   and the file is about a third (measured: 52 kB to 21 kB). Decision: only those; the
   density images of Figures 1 and 2 and Figure 6's panels keep every colour (a palette
   would band a colour map), and they are few.
+- ``slim(src, dst, max_steps=K)`` also thins the sweep points' median / quartile curves to
+  at most ``K`` evaluation steps each, evenly spaced, the first and the last kept. They
+  are what the MLflow UI charts when points are compared; the report and ``compare`` do
+  not read them (the trials' ``curve.json`` and the final values hold every step), and the
+  points' ``learning_curve.png`` keep every step. They were most of what was left of the
+  database at the end of 2026-12-18 (77,000 rows, about 20 MB with MLflow's three
+  indexes): a 4-link point logs 101 steps of 12 series. Decision: opt-in, since it is
+  lossy for the UI; ``results/README.md`` uses ``K = 26`` (every 4th step of a 4-link
+  point, every 2nd of a 2-link one, all 21 of a Cannon one).
 - ``relocate(store)``: MLflow records absolute artifact URIs; this rewrites the ones of
   runs and experiments to ``store/mlruns`` where the store is now, so that a later
   ``vip-sweep run --store`` extends the moved store in place (``report`` does not need it:
@@ -95,9 +104,42 @@ def relocate(store) -> int:
     return changed
 
 
-def slim(src, dst) -> dict:
+def thinned_steps(steps: list[int], max_steps: int) -> set[int]:
+    """At most ``max_steps`` of the sorted ``steps``, evenly spaced by index, the first and
+    the last always among them."""
+    n = len(steps)
+    if n <= max_steps:
+        return set(steps)
+    return {steps[int(i * (n - 1) / (max_steps - 1) + 0.5)] for i in range(max_steps)}
+
+
+def thin_point_histories(con: sqlite3.Connection, max_steps: int) -> int:
+    """Thin every sweep point's metric histories to ``max_steps`` steps (see the module's
+    docstring); the rows deleted. The one-off metrics at step 0 (``final_*``,
+    ``trials_finished``) have one step and stay."""
+    histories = con.execute(
+        "SELECT run_uuid, key, group_concat(DISTINCT step) FROM metrics WHERE run_uuid IN "
+        "(SELECT run_uuid FROM tags WHERE key = 'vip.role' AND value = 'point') "
+        "GROUP BY run_uuid, key"
+    ).fetchall()
+    deleted = 0
+    for run_uuid, key, steps in histories:
+        steps = sorted(int(s) for s in str(steps).split(","))
+        keep = thinned_steps(steps, max_steps)
+        for step in (s for s in steps if s not in keep):
+            deleted += con.execute(
+                "DELETE FROM metrics WHERE run_uuid = ? AND key = ? AND step = ?",
+                (run_uuid, key, step),
+            ).rowcount
+    return deleted
+
+
+def slim(src, dst, max_steps: int | None = None) -> dict:
     """Copy the store ``src`` to ``dst`` without per-trial metric histories and without the
-    artifacts and metric histories of deleted runs; sizes in bytes."""
+    artifacts and metric histories of deleted runs, and with the sweep points' histories
+    thinned to ``max_steps`` steps if given; sizes in bytes."""
+    if max_steps is not None and max_steps < 2:
+        raise ValueError(f"max_steps must keep the first and the last step (>= 2), got {max_steps}")
     src, dst = Path(src).resolve(), Path(dst).resolve()
     if not (src / "mlflow.db").is_file():
         raise FileNotFoundError(f"no MLflow store at {src} (no mlflow.db)")
@@ -123,6 +165,8 @@ def slim(src, dst) -> dict:
             "DELETE FROM metrics WHERE run_uuid IN "
             "(SELECT run_uuid FROM runs WHERE lifecycle_stage = 'deleted')"
         ).rowcount
+        if max_steps is not None:
+            deleted += thin_point_histories(con, max_steps)
         gone = [
             r for (r,) in con.execute("SELECT run_uuid FROM runs WHERE lifecycle_stage = 'deleted'")
         ]

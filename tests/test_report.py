@@ -368,6 +368,32 @@ def test_a_slim_copy_renders_the_same_report_and_points_at_itself(store, tmp_pat
         assert a.shape == b.shape and diff.mean() < 0.1 and diff.max() <= 16
     with pytest.raises(FileExistsError):
         slim(store, tmp_path / "results")
+    # thinned: every point's curves keep 2 of their 3 steps, the first and the last; the
+    # report (from curve.json) is the same and the points' final values stay
+    thin = slim(store, tmp_path / "thin", max_steps=2)
+    assert thin["rows_deleted"] > sizes["rows_deleted"] and thin["after"] < sizes["after"]
+    thin_reader = StoreReader(tmp_path / "thin")
+    points = tracking.search(thin_reader.client, ["1", "2"], "tags.`vip.role` = 'point'")
+    assert points
+    for run in points:
+        full = reader.client.get_metric_history(run.info.run_id, "cost_median")
+        kept = thin_reader.client.get_metric_history(run.info.run_id, "cost_median")
+        steps = sorted(m.step for m in full)
+        assert len(steps) == 3 and sorted(m.step for m in kept) == [steps[0], steps[-1]]
+        assert run.data.metrics == reader.client.get_run(run.info.run_id).data.metrics
+    assert render(tmp_path / "thin", tmp_path / "c", smoke=True).read_text() == before
+    with pytest.raises(ValueError, match="max_steps"):
+        slim(store, tmp_path / "none", max_steps=1)
+
+
+def test_thinned_steps_are_evenly_spaced_with_both_ends():
+    from sweep.store_tools import thinned_steps
+
+    four_link = list(range(0, 60001, 600))  # 101 evaluations
+    assert sorted(thinned_steps(four_link, 26)) == list(range(0, 60001, 2400))
+    assert sorted(thinned_steps(list(range(0, 15001, 300)), 26)) == list(range(0, 15001, 600))
+    assert thinned_steps([0, 50, 100], 26) == {0, 50, 100}  # short ones stay whole
+    assert sorted(thinned_steps(list(range(10)), 3)) == [0, 5, 9]
 
 
 class FixedPushes:
