@@ -89,18 +89,18 @@ def two_link_sweep(ctx: Context) -> str:
         proj = _projection(p)
         n_act, P_z = float(p.param("n_act")), float(p.param("P_z"))
         recs.append((proj, n_act, P_z, cost.final[0], cost.n_trials, cost))
-        rows.append(
-            [proj, f"{n_act:g}", f"{P_z:g}" if proj == "VIP-I" else "-", cost.final_text]
-            + ["-" if success is None else success.final_text, cost.trials_text]
-            + [duration(cost.seconds), cost.commit_text()]
-        )
+        cells = [proj, f"{n_act:g}", f"{P_z:g}" if proj == "VIP-I" else "-", cost.final_text]
+        cells += ["-" if success is None else success.final_text, cost.trials_text]
+        rows.append(((proj, n_act, P_z), cells + [duration(cost.seconds), cost.commit_text()]))
     if not recs:
         return ctx.not_run("sweep (2-link)", "(not in the paper)", "sweep2")
     config = ctx.config("sweep2")
     text = f"## The sweep the paper does not show, 2-link multi-force (`{config}`)\n\n"
     vip_i = [r for r in recs if r[0] == "VIP-I"]
     if vip_i:
-        n_acts, pzs = sorted({r[1] for r in vip_i}), sorted({r[2] for r in vip_i})
+        # the axes span every VIP-I point of the store, finished or not: a cell not run is "-"
+        grid_of = [_setting(p)[1:] for p in exp.points if p.learner == "vip-i"]
+        n_acts, pzs = sorted({g[0] for g in grid_of}), sorted({g[1] for g in grid_of})
         grid = np.full((len(n_acts), len(pzs)), np.nan)
         for _, n_act, P_z, value, _, _ in vip_i:
             grid[n_acts.index(n_act), pzs.index(P_z)] = value
@@ -130,7 +130,7 @@ def two_link_sweep(ctx: Context) -> str:
         text + "Every point is Figure 5a's setting (forces U[0, 25] N s, 30 situations a batch) "
         f"but for the swept value ({recs[0][5].budget}); the same seeds at every point. "
         "Final cost and balanced fraction, median [25 %, 75 %] over trials:\n\n"
-        + table(header, sorted(rows))
+        + table(header, [cells for _, cells in sorted(rows, key=lambda r: r[0])])  # by value
         + "\n\n"
         + _against_5a(ctx, exp)
         + "Sensitivity: the median over all other settings of the final median cost, per "
