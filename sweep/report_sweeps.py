@@ -91,7 +91,7 @@ def two_link_sweep(ctx: Context) -> str:
         recs.append((proj, n_act, P_z, cost.final[0], cost.n_trials, cost))
         cells = [proj, f"{n_act:g}", f"{P_z:g}" if proj == "VIP-I" else "-", cost.final_text]
         cells += ["-" if success is None else success.final_text, cost.trials_text]
-        rows.append(((proj, n_act, P_z), cells + [duration(cost.seconds), cost.commit_text()]))
+        rows.append(cells + [duration(cost.seconds), cost.commit_text()])
     if not recs:
         return ctx.not_run("sweep (2-link)", "(not in the paper)", "sweep2")
     config = ctx.config("sweep2")
@@ -130,7 +130,7 @@ def two_link_sweep(ctx: Context) -> str:
         text + "Every point is Figure 5a's setting (forces U[0, 25] N s, 30 situations a batch) "
         f"but for the swept value ({recs[0][5].budget}); the same seeds at every point. "
         "Final cost and balanced fraction, median [25 %, 75 %] over trials:\n\n"
-        + table(header, [cells for _, cells in sorted(rows, key=lambda r: r[0])])  # by value
+        + table(header, [rows[i] for i in sorted(range(len(recs)), key=lambda i: recs[i][:3])])
         + "\n\n"
         + _against_5a(ctx, exp)
         + "Sensitivity: the median over all other settings of the final median cost, per "
@@ -140,16 +140,16 @@ def two_link_sweep(ctx: Context) -> str:
 
 
 def _final_by_trial(point) -> dict[int, float]:
+    """Each finished trial's final cost by trial index (``report_single_push._by_trial`` for
+    one point)."""
     costs = point.series("cost")
     return {} if costs is None else dict(zip(point.trial_index, costs[:, -1], strict=True))
 
 
 def _setting(point) -> tuple:
     """What a 2-link sweep point sets: the learner, ``n_act`` and, for VIP-I, ``P_z``."""
-    n_act = (float(point.param("n_act", "nan")),)
-    return (point.learner, *n_act) + (
-        (float(point.param("P_z", "nan")),) if point.learner == "vip-i" else ()
-    )
+    keys = ("n_act", "P_z") if point.learner == "vip-i" else ("n_act",)
+    return (point.learner, *(float(point.param(k, "nan")) for k in keys))
 
 
 def _against_5a(ctx: Context, exp) -> str:
