@@ -82,6 +82,10 @@ class Point:
     def episodes(self) -> np.ndarray:
         return np.asarray(self.curves[0]["episodes"]) if self.curves else np.zeros(0)
 
+    def final_by_trial(self) -> dict[int, float]:
+        """Each finished trial's final cost (its curve's last), by trial index (seed)."""
+        return {i: float(c["cost"][-1]) for i, c in zip(self.trial_index, self.curves, strict=True)}
+
 
 @dataclass
 class Experiment:

@@ -158,11 +158,7 @@ def settings_4a(ctx: Context) -> str:
 
 def _by_trial(points) -> dict[int, float]:
     """The final cost of each finished trial of ``points``, by trial index (seed)."""
-    out = {}
-    for p in points:
-        for i, f in zip(p.trial_index, p.series("cost")[:, -1], strict=True):
-            out[i] = float(f)
-    return out
+    return {i: f for p in points for i, f in p.final_by_trial().items()}
 
 
 def _finals(points, seeds) -> list[float]:

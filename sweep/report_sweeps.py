@@ -139,13 +139,6 @@ def two_link_sweep(ctx: Context) -> str:
     )
 
 
-def _final_by_trial(point) -> dict[int, float]:
-    """Each finished trial's final cost by trial index (``report_single_push._by_trial`` for
-    one point)."""
-    costs = point.series("cost")
-    return {} if costs is None else dict(zip(point.trial_index, costs[:, -1], strict=True))
-
-
 def _setting(point) -> tuple:
     """What a 2-link sweep point sets: the learner, ``n_act`` and, for VIP-I, ``P_z``."""
     keys = ("n_act", "P_z") if point.learner == "vip-i" else ("n_act",)
@@ -164,7 +157,7 @@ def _against_5a(ctx: Context, exp) -> str:
         mine = None if theirs is None else here.get(_setting(theirs))
         if mine is None:
             continue
-        a, b = _final_by_trial(mine), _final_by_trial(theirs)
+        a, b = mine.final_by_trial(), theirs.final_by_trial()
         cells = "; ".join(f"trial {i} {num(a[i])} / {num(b[i])}" for i in a if i in b)
         if cells:
             found.append(f"`{mine.label}` is Figure 5a's {name} (final cost here / there): {cells}")
