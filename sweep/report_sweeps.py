@@ -19,6 +19,7 @@ import numpy as np
 
 from sweep import report_plots as plots
 from sweep.report_lines import Context, duration, line, num, row, table, yes
+from sweep.report_robots import cpu_text
 
 CANNON = ("projection", "N", "n_act", "P_z")  # the Cannon sweep's settings, in recs order
 TWO_LINK = ("projection", "n_act", "P_z")  # the 2-link sweep's
@@ -76,7 +77,8 @@ def two_link_sweep(ctx: Context) -> str:
     Decisions: VIP-M's points are in the table and the projection's sensitivity row, not in
     the heat map (it has no ``P_z`` axis); the success rate (the balanced fraction of the
     evaluated policy) is beside the cost in the table, since the cost of a fall dominates
-    the median cost (Figure 5a reports both).
+    the median cost (Figure 5a reports both). CPU per trial beside the wall time: two
+    drivers or a test run sharing the two cores stretch the wall time, not the CPU.
     """
     exp = ctx.exp("sweep2")
     if exp is None:
@@ -91,7 +93,7 @@ def two_link_sweep(ctx: Context) -> str:
         recs.append((proj, n_act, P_z, cost.final[0], cost.n_trials, cost))
         cells = [proj, f"{n_act:g}", f"{P_z:g}" if proj == "VIP-I" else "-", cost.final_text]
         cells += ["-" if success is None else success.final_text, cost.trials_text]
-        rows.append(cells + [duration(cost.seconds), cost.commit_text()])
+        rows.append(cells + [duration(cost.seconds), cpu_text([p]), cost.commit_text()])
     if not recs:
         return ctx.not_run("sweep (2-link)", "(not in the paper)", "sweep2")
     config = ctx.config("sweep2")
@@ -124,7 +126,7 @@ def two_link_sweep(ctx: Context) -> str:
         [r[5] for r in recs],
     )
     header = ["projection", "n_act", "P_z", "final cost", "final balanced", "trials"]
-    header += ["time/trial", "commit"]
+    header += ["time/trial", "CPU/trial", "commit"]
     sens = sensitivity(recs, TWO_LINK)
     return (
         text + "Every point is Figure 5a's setting (forces U[0, 25] N s, 30 situations a batch) "
