@@ -65,7 +65,8 @@ def sweep_heatmaps(ctx: Context) -> str:
     )
     return (
         f"## The sweep the paper does not show (`{ctx.config('sweep')}`)\n\n![]({rel})\n\n"
-        "Sensitivity: the median over all other settings of the final median distance [m], "
+        + _same_trials_text(exp.points, "P_z")
+        + "Sensitivity: the median over all other settings of the final median distance [m], "
         "per value of each hyperparameter, and the ratio of the worst to the best value:\n\n"
         + table(["hyperparameter", "median final distance per value", "worst / best"], sens)
     )
@@ -134,6 +135,7 @@ def two_link_sweep(ctx: Context) -> str:
         "Final cost and balanced fraction, median [25 %, 75 %] over trials:\n\n"
         + table(header, [rows[i] for i in sorted(range(len(recs)), key=lambda i: recs[i][:3])])
         + "\n\n"
+        + _same_trials_text(exp.points, "P_z")
         + _against_5a(ctx, exp)
         + "Sensitivity: the median over all other settings of the final median cost, per "
         "value of each hyperparameter, and the ratio of the worst to the best value:\n\n"
@@ -164,6 +166,42 @@ def _against_5a(ctx: Context, exp) -> str:
         if cells:
             found.append(f"`{mine.label}` is Figure 5a's {name} (final cost here / there): {cells}")
     return ("; ".join(found) + ".\n\n") if found else ""
+
+
+def same_trials(points, swept: str) -> list[tuple[object, object, int]]:
+    """Pairs of points that differ only in ``swept`` and whose every common trial has the
+    same cost curve to the last digit, with the number of common trials: between their two
+    values ``swept`` changed no digit of the result (for ``P_z``, the clamp of ``log p_R``
+    at ``-P_z``, :func:`vip.reward.clamp_log_target`)."""
+
+    def rest(p):
+        skip = ("label", "trials", swept)
+        return {k: v for k, v in p.params.items() if k not in skip and not k.startswith("vip.")}
+
+    done = [p for p in points if p.n_trials]
+    pairs = []
+    for i, a in enumerate(done):
+        for b in done[i + 1 :]:
+            if rest(a) != rest(b):
+                continue
+            ca = dict(zip(a.trial_index, a.curves, strict=True))
+            cb = dict(zip(b.trial_index, b.curves, strict=True))
+            common = [t for t in ca if t in cb]
+            if common and all(np.array_equal(ca[t]["cost"], cb[t]["cost"]) for t in common):
+                pairs.append((a, b, len(common)))
+    return pairs
+
+
+def _same_trials_text(points, swept: str) -> str:
+    pairs = same_trials(points, swept)
+    if not pairs:
+        return ""
+    cells = "; ".join(f"`{a.label}` and `{b.label}` over {n} trial(s)" for a, b, n in pairs)
+    return (
+        f"Identical to the last digit (every common trial's cost curve): {cells}. Each pair "
+        f"differs only in {swept}: between its two values {swept} changed no digit of the "
+        "result.\n\n"
+    )
 
 
 def sensitivity(recs: list, names: tuple[str, ...] = CANNON) -> list[list[str]]:

@@ -26,3 +26,30 @@ def test_the_two_link_sweep_has_no_window_and_reads_its_value_after_p_z():
     assert list(rows) == ["projection", "n_act", "P_z (VIP-I only)"]
     assert rows["n_act"][1] == "2: 2.3e+03, 5: 5.01e+03"  # medians of 3: I, I and M
     assert rows["P_z (VIP-I only)"][1:] == ["10: 3.51e+03, 300: 3.8e+03", "1.08"]
+
+
+def _point(label, P_z, costs, n_act=10):
+    from sweep.report_data import Point
+
+    params = {"label": label, "trials": "3", "n_act": str(n_act), "P_z": str(P_z)}
+    params["vip.aggregated_by"] = label  # bookkeeping, not a setting
+    curves = [{"episodes": [0, 1], "cost": c, "metrics": {}} for c in costs]
+    return Point("e", label, "VIP-I", "vip-i", params, 3, curves, list(range(len(costs))),
+                 [1.0] * len(costs), ["c"] * len(costs), False)  # fmt: skip
+
+
+def test_points_that_differ_only_in_p_z_and_give_the_same_trials_are_named():
+    """At the 2-link sweep's n_act 10, P_z 300 and 1e5 gave one trial to the last digit:
+    the report says so instead of leaving two equal rows unexplained."""
+    from sweep.report_sweeps import _same_trials_text, same_trials
+
+    a = _point("A", 300, [[5.0, 2.0], [4.0, 1.5]])
+    b = _point("B", 1e5, [[5.0, 2.0], [4.0, 1.5], [3.0, 3.0]])  # a third trial A lacks
+    c = _point("C", 10, [[5.0, 2.0], [4.0, 1.6]])  # one digit apart in trial 1
+    d = _point("D", 10, [[5.0, 2.0], [4.0, 1.5]], n_act=5)  # another n_act: not a pair
+    assert [(x.label, y.label, n) for x, y, n in same_trials([a, b, c, d], "P_z")] == [
+        ("A", "B", 2)
+    ]
+    text = _same_trials_text([a, b, c, d], "P_z")
+    assert "`A` and `B` over 2 trial(s)" in text and "`C`" not in text and "`D`" not in text
+    assert _same_trials_text([a, c, d], "P_z") == ""
