@@ -1,5 +1,7 @@
 """The batched VIP policies agree with the sequential reference (the speed issue's contract)."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -117,6 +119,41 @@ def test_the_batched_optimiser_takes_each_problems_own_path(line_search):
         assert runs[b].n_iter == ref.n_iter
         assert ref.value < problem.value(theta0[b], b)
         np.testing.assert_array_equal(final.theta[b], runs[b].theta)  # the state at the end
+
+
+@pytest.mark.parametrize("line_search", ["double", "bb"])
+def test_a_subnormal_gradient_is_stationary_without_an_overflow(line_search):
+    """Its first step ``first_step / |g|_inf`` overflows: before, 30 backtracks of inf * g
+    were evaluated under a RuntimeWarning; now the problem stops as at a zero gradient."""
+    rng = np.random.default_rng(3)
+    B, n = 3, 4
+    scale = 10.0 ** rng.uniform(-1, 1, size=(B, n))
+    scale[1] = 1e-310  # its gradient 2 * scale * (theta - centre) is subnormal
+    problem = _Quadratic(scale, rng.normal(size=(B, n)))
+    theta0 = rng.normal(size=(B, n))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # an overflow warning fails the test
+        runs, _ = gradient_descent_batch(
+            problem.evaluate, problem.gradient, theta0, n_iter=10, line_search=line_search,
+            concat=lambda states: _Quadratic.State(np.concatenate([s.theta for s in states]),
+                                                   np.concatenate([s.idx for s in states])),
+        )  # fmt: skip
+        refs = [
+            gradient_descent(
+                lambda th, b=b: (problem.value(th, b), problem.grad(th, b)),
+                lambda th, b=b: problem.value(th, b),
+                theta0[b],
+                n_iter=10,
+                line_search=line_search,
+            )
+            for b in range(B)
+        ]
+    for run in (runs[1], refs[1]):
+        np.testing.assert_array_equal(run.theta, theta0[1])
+        assert (run.n_iter, run.n_evals) == (0, 1)
+    for b in (0, 2):
+        np.testing.assert_allclose(runs[b].theta, refs[b].theta, rtol=1e-12, atol=1e-14)
+        assert runs[b].n_iter == refs[b].n_iter > 0
 
 
 def cannon_window(n=300, seed=0):

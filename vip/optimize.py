@@ -61,9 +61,12 @@ def gradient_descent(
         g_inf = np.max(np.abs(g))
         if not np.isfinite(g_inf) or g_inf == 0.0:
             break
-        t = first_step / g_inf if step is None else grow * step
+        with np.errstate(over="ignore"):
+            t = first_step / g_inf if step is None else grow * step
         if moved is not None:
             t = barzilai_borwein(*moved, fallback=t)
+        if not np.isfinite(t):
+            break  # a gradient so small that its first step overflows: stationary
         t_first = t
         g2 = float(g @ g)
         for _ in range(max_backtracks):
@@ -123,7 +126,7 @@ def barzilai_borwein(s: np.ndarray, y: np.ndarray, fallback):
     0.076 m at 1.45x less CPU a trial. That misses the speed issue's condition for a new
     default optimiser (Figure 3's VIP-I median <= 0.08 m), so "double" stays the default."""
     sy = np.einsum("...n,...n->...", s, y)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         t = sy / np.einsum("...n,...n->...", y, y)
     good = np.isfinite(t) & (sy > 0.0)  # s.y > 0 implies s != 0 and y != 0
     return np.where(good, t, fallback) if np.ndim(good) else (float(t) if good else fallback)
@@ -208,11 +211,14 @@ def gradient_descent_batch(
         active &= np.isfinite(g_inf) & (g_inf > 0.0)
         if not active.any():
             break
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             t = np.where(np.isnan(step), first_step / g_inf, grow * step)
         if bb:
             t = np.where(moved, barzilai_borwein(s_last, y_last, fallback=t), t)
             theta_start, g_start = theta.copy(), g.copy()
+        # a gradient so small (subnormal) that its first step overflows: stationary, as
+        # the sequential function stops; before, 30 backtracks of inf * g were evaluated
+        active &= np.isfinite(t)
         first = np.ones(B, dtype=bool)
         g2 = np.einsum("bn,bn->b", g, g)
         pending = active.copy()
