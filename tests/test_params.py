@@ -87,3 +87,16 @@ def test_constraints_between_parameters_name_the_value_at_fault():
     with pytest.raises(hp.ParamError, match="must be >= n_act") as info:
         make("vip-i", N=3, n_act=5)
     assert info.value.name == "N" and info.value.value == 3
+
+
+@pytest.mark.parametrize(
+    ("param", "good"),
+    [(hp.Vector(None, "param_dim"), [1.0, 2.0]), (hp.Box(), [0.0, 1.0]), (hp.Start(), 0.5)],
+)
+def test_number_or_list_params_coerce_alike_and_name_the_key(param, good):
+    """Vector, Box and Start share one check: a number or a non-empty list of numbers."""
+    assert param.coerce("x", good) == good and param.coerce("x", None) is None
+    for bad in ([], ["a"], "0.5", [1.0, True]):
+        with pytest.raises(hp.ParamError, match="^x must be a number or a list of numbers") as e:
+            param.coerce("x", bad)
+        assert (e.value.name, e.value.value) == ("x", bad)

@@ -40,6 +40,14 @@ def _is_number(value) -> bool:
     )
 
 
+def _numbers(name: str, value):
+    """``value`` if it is a number or a non-empty list of numbers (Vector, Box, Start)."""
+    values = value if isinstance(value, list) else [value]
+    if not values or not all(_is_number(v) for v in values):
+        raise ParamError(name, value, f"{name} must be a number or a list of numbers")
+    return value
+
+
 class Param:
     """One hyperparameter: its default, a one-line meaning and whether ``None`` is allowed.
 
@@ -169,12 +177,7 @@ class Vector(Param):
         self.size, self.allow_inf = size, allow_inf
 
     def coerce(self, name, value):
-        if value is None and self.none:
-            return None
-        values = value if isinstance(value, list) else [value]
-        if not values or not all(_is_number(v) for v in values):
-            raise ParamError(name, value, f"{name} must be a number or a list of numbers")
-        return value
+        return None if value is None and self.none else _numbers(name, value)
 
     def _check(self, name, value, dims):
         size = dims[self.size] if dims else np.size(value)
@@ -193,12 +196,7 @@ class Box(Param):
         super().__init__(None, doc, none=True)
 
     def coerce(self, name, value):
-        if value is None:
-            return None
-        values = value if isinstance(value, list) else [value]
-        if not all(_is_number(v) for v in values):
-            raise ParamError(name, value, f"{name} must be a number or a list of numbers")
-        return value
+        return None if value is None else _numbers(name, value)
 
     def _check(self, name, value, dims):
         if dims is None:
@@ -219,12 +217,7 @@ class Start(Param):
         super().__init__(None, doc, none=True)
 
     def coerce(self, name, value):
-        if value is None:
-            return None
-        values = value if isinstance(value, list) else [value]
-        if not values or not all(_is_number(v) for v in values):
-            raise ParamError(name, value, f"{name} must be a number or a list of numbers")
-        return value
+        return None if value is None else _numbers(name, value)
 
     def _check(self, name, value, dims):
         self.coerce(name, value)
