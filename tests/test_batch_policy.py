@@ -94,6 +94,24 @@ class _Quadratic:
     def gradient(self, state, idx):
         return np.array([self.grad(t, b) for t, b in zip(state.theta, idx, strict=True)])
 
+    def sequential(self, theta0, b, **kw):
+        """``gradient_descent`` on problem ``b`` alone, the reference for a batch row."""
+
+        def fun(th):
+            return self.value(th, b), self.grad(th, b)
+
+        return gradient_descent(fun, lambda th: self.value(th, b), theta0, **kw)
+
+    def batched(self, theta0, **kw):
+        """``gradient_descent_batch`` on all problems: their results and the final state."""
+
+        def concat(states):
+            return _Quadratic.State(
+                np.concatenate([s.theta for s in states]), np.concatenate([s.idx for s in states])
+            )
+
+        return gradient_descent_batch(self.evaluate, self.gradient, theta0, concat=concat, **kw)
+
 
 @pytest.mark.parametrize("line_search", ["double", "adaptive", "bb"])
 def test_the_batched_optimiser_takes_each_problems_own_path(line_search):
@@ -101,19 +119,9 @@ def test_the_batched_optimiser_takes_each_problems_own_path(line_search):
     B, n = 5, 6
     problem = _Quadratic(10.0 ** rng.uniform(-2, 2, size=(B, n)), rng.normal(size=(B, n)))
     theta0 = rng.normal(size=(B, n))
-    runs, final = gradient_descent_batch(
-        problem.evaluate, problem.gradient, theta0, n_iter=15, line_search=line_search,
-        concat=lambda states: _Quadratic.State(np.concatenate([s.theta for s in states]),
-                                               np.concatenate([s.idx for s in states])),
-    )  # fmt: skip
+    runs, final = problem.batched(theta0, n_iter=15, line_search=line_search)
     for b in range(B):
-        ref = gradient_descent(
-            lambda th, b=b: (problem.value(th, b), problem.grad(th, b)),
-            lambda th, b=b: problem.value(th, b),
-            theta0[b],
-            n_iter=15,
-            line_search=line_search,
-        )
+        ref = problem.sequential(theta0[b], b, n_iter=15, line_search=line_search)
         np.testing.assert_allclose(runs[b].theta, ref.theta, rtol=1e-12, atol=1e-14)
         assert runs[b].value == pytest.approx(ref.value, rel=1e-12)
         assert runs[b].n_iter == ref.n_iter
@@ -133,20 +141,9 @@ def test_a_subnormal_gradient_is_stationary_without_an_overflow(line_search):
     theta0 = rng.normal(size=(B, n))
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # an overflow warning fails the test
-        runs, _ = gradient_descent_batch(
-            problem.evaluate, problem.gradient, theta0, n_iter=10, line_search=line_search,
-            concat=lambda states: _Quadratic.State(np.concatenate([s.theta for s in states]),
-                                                   np.concatenate([s.idx for s in states])),
-        )  # fmt: skip
+        runs, _ = problem.batched(theta0, n_iter=10, line_search=line_search)
         refs = [
-            gradient_descent(
-                lambda th, b=b: (problem.value(th, b), problem.grad(th, b)),
-                lambda th, b=b: problem.value(th, b),
-                theta0[b],
-                n_iter=10,
-                line_search=line_search,
-            )
-            for b in range(B)
+            problem.sequential(theta0[b], b, n_iter=10, line_search=line_search) for b in range(B)
         ]
     for run in (runs[1], refs[1]):
         np.testing.assert_array_equal(run.theta, theta0[1])
@@ -319,14 +316,7 @@ def test_the_barzilai_borwein_rule_needs_fewer_evaluations_on_an_ill_conditioned
     out = {}
     for rule in ("double", "bb"):
         out[rule] = [
-            gradient_descent(
-                lambda th, b=b: (problem.value(th, b), problem.grad(th, b)),
-                lambda th, b=b: problem.value(th, b),
-                theta0[b],
-                n_iter=10,
-                line_search=rule,
-            )
-            for b in range(B)
+            problem.sequential(theta0[b], b, n_iter=10, line_search=rule) for b in range(B)
         ]
     evals = {rule: sum(r.n_evals for r in runs) for rule, runs in out.items()}
     assert evals["bb"] < evals["double"]
