@@ -18,6 +18,7 @@ from sweep.report_lines import (
     effective_target_weights,
     line,
     lines_table,
+    n_trials,
     num,
     row,
     table,
@@ -215,7 +216,7 @@ def _two_by_two_text(cells: dict) -> str:
             name, c, s = cell
             mark = " (default)" if tw == DEFAULT_TW[learner] else ""
             balanced = "" if s is None else f", balanced {num(s.final[0])}"
-            r.append(f"{c.final_text}{balanced}{mark}: `{name}`, {c.n_trials} trials")
+            r.append(f"{c.final_text}{balanced}{mark}: `{name}`, {n_trials(c.n_trials)}")
         rows.append(r)
     margins = []
     for tw in ("v", "model"):

@@ -17,6 +17,7 @@ from sweep.report_lines import (
     effective_target_weights,
     line,
     lines_table,
+    n_trials,
     num,
     row,
     table,
@@ -197,7 +198,7 @@ def target_weights(ctx: Context) -> str:
         for tw in ("v", "model"):
             x = cells.get((learner, tw))
             mark = " (default)" if tw == default else ""
-            r.append("not run" if x is None else f"{x.final_text}{mark}, {x.n_trials} trials")
+            r.append("not run" if x is None else f"{x.final_text}{mark}, {n_trials(x.n_trials)}")
         rows.append(r)
     same = {k: cells[k].final[0] for k in cells}
     verdict = "-"

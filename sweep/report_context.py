@@ -31,7 +31,7 @@ import plants
 from sweep import report_plots as plots
 from sweep import report_stats
 from sweep.report_directions import N_DIRECTIONS
-from sweep.report_lines import Context, Line, line, num, row, table
+from sweep.report_lines import Context, Line, line, n_trials, num, row, table
 from sweep.report_robots import exact_counts
 
 ONE_PLAN = "cmaes"  # the learner that ignores the context
@@ -118,7 +118,7 @@ def _number(value) -> float:
 
 def _counted(e: Entry) -> str:
     n = len(e.counted)
-    return f"{e.counted_median:g} ({n} trial{'' if n == 1 else 's'})"
+    return f"{e.counted_median:g} ({n_trials(n)})"
 
 
 def _figure(ctx: Context, pairs, entries_: list[Entry]) -> str:

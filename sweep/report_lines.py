@@ -83,6 +83,11 @@ def duration(seconds: float) -> str:
     return f"{seconds / 60:.1f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
 
 
+def n_trials(n: int) -> str:
+    """``1 trial``, ``3 trials``: a count of trials in prose."""
+    return f"{n} trial" if n == 1 else f"{n} trials"
+
+
 def trials_text(n: int, of: int, reused: int = 0, clipped: int = 0) -> str:
     """``n/of (k reused; m clipped mean)``: what a trial count is made of."""
     notes = [f"{reused} reused"] * bool(reused) + [f"{clipped} clipped mean"] * bool(clipped)

@@ -14,6 +14,7 @@ from sweep.report_lines import (
     duration,
     line,
     lines_table,
+    n_trials,
     num,
     row,
     table,
@@ -244,7 +245,7 @@ def counted_fraction(rows: list[dict]) -> float:
 
 def count_text(rows: list[dict]) -> str:
     k = [r["balanced"] for r in rows]
-    return f"{np.median(k):g} [{min(k)}, {max(k)}] of {rows[0]['of']} ({len(k)} trials)"
+    return f"{np.median(k):g} [{min(k)}, {max(k)}] of {rows[0]['of']} ({n_trials(len(k))})"
 
 
 def figure6_run(ctx: Context, key: str = "5b"):
@@ -316,4 +317,4 @@ def cpu_text(points) -> str:
         return "-"
     resumed = sum(p.resumed for p in points)
     note = f"; {resumed} resumed: CPU since the last resume only" if resumed else ""
-    return f"{duration(float(np.median(cpu)))} ({len(cpu)} trials{note})"
+    return f"{duration(float(np.median(cpu)))} ({n_trials(len(cpu))}{note})"

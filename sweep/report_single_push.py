@@ -19,7 +19,7 @@ import numpy as np
 
 from sweep import report_plots as plots
 from sweep import report_stats
-from sweep.report_lines import Context, line, num, row, table, unfinished_text, yes
+from sweep.report_lines import Context, line, n_trials, num, row, table, unfinished_text, yes
 from sweep.report_robots import TARGET, counted_fraction, counts_table, cpu_text, exact_counts
 
 
@@ -320,7 +320,7 @@ def best_count_check(counts: dict[str, list[dict]]) -> str:
     if not full:
         return "-"
     hits = [
-        f"{k} ({np.median([r['balanced'] for r in v]):g} of 16, {len(v)} trials)"
+        f"{k} ({np.median([r['balanced'] for r in v]):g} of 16, {n_trials(len(v))})"
         for k, v in full.items()
         if counted_fraction(v) >= TARGET
     ]

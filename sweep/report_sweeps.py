@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from sweep import report_plots as plots
-from sweep.report_lines import Context, duration, line, num, row, table, yes
+from sweep.report_lines import Context, duration, line, n_trials, num, row, table, yes
 from sweep.report_robots import cpu_text
 
 CANNON = ("projection", "N", "n_act", "P_z")  # the Cannon sweep's settings, in recs order
@@ -109,7 +109,8 @@ def two_link_sweep(ctx: Context) -> str:
             grid[n_acts.index(n_act), pzs.index(P_z)] = value
         counts = sorted({r[4] for r in vip_i})
         k = "-".join(str(n) for n in sorted({counts[0], counts[-1]}))
-        title = f"2-link multi-force: VIP-I's final median cost per (n_act, P_z), {k} trial(s)"
+        title = f"2-link multi-force: VIP-I's final median cost per (n_act, P_z), {k} trial"
+        title += "" if k == "1" else "s"
         path, rel = ctx.png("sweep_two_link_heatmap")
         panels = {("VIP-I", f"{exp.points[0].param('episodes')}"): grid}
         plots.save(
@@ -151,7 +152,13 @@ def _setting(point) -> tuple:
 
 def _against_5a(ctx: Context, exp) -> str:
     """Figure 5a's VIP-I and VIP-M beside the sweep's points at their settings, trial by
-    trial (the same seeds and settings; equal numbers where the code version is equal)."""
+    trial (the same seeds and settings; equal numbers where the code version is equal),
+    and each one's final cost over all its trials.
+
+    Decision: Figure 5a's trials at a sweep point's setting are the only measure here of
+    how far one point's median moves from seed to seed, so their quartiles are printed
+    as the yardstick for the sweep's medians of a few trials (no test across points: at 3
+    trials a point a rank test cannot reach p < 0.05 between two points)."""
     fig5a = ctx.exp("5a")
     variants = {} if fig5a is None else fig5a.by_variant()
     here = {_setting(p): p for p in exp.points}
@@ -165,6 +172,12 @@ def _against_5a(ctx: Context, exp) -> str:
         cells = "; ".join(f"trial {i} {num(a[i])} / {num(b[i])}" for i in a if i in b)
         if cells:
             found.append(f"`{mine.label}` is Figure 5a's {name} (final cost here / there): {cells}")
+            over = line(name, [theirs], "cost")
+            if over is not None and over.n_trials > len(a):
+                found[-1] += (
+                    f" (Figure 5a's {name} over its {n_trials(over.n_trials)}: "
+                    f"{over.final_text}, the seed-to-seed spread of one point)"
+                )
     return ("; ".join(found) + ".\n\n") if found else ""
 
 
@@ -196,7 +209,7 @@ def _same_trials_text(points, swept: str) -> str:
     pairs = same_trials(points, swept)
     if not pairs:
         return ""
-    cells = "; ".join(f"`{a.label}` and `{b.label}` over {n} trial(s)" for a, b, n in pairs)
+    cells = "; ".join(f"`{a.label}` and `{b.label}` over {n_trials(n)}" for a, b, n in pairs)
     return (
         f"Identical to the last digit (every common trial's cost curve): {cells}. Each pair "
         f"differs only in {swept}: between its two values {swept} changed no digit of the "

@@ -243,7 +243,7 @@ def test_figure6_counts_figure_5b_from_the_stiff_start_on_request(store, tmp_pat
     counts = balanced_at_the_end(StoreReader(copy), FIG5B_START["name"])["vip-i"]
     md = render(copy, tmp_path / "docs", smoke=True).read_text()
     section = md.split("## Figure 5b from the stiff upright start")[1].split("\n## ")[0]
-    assert f"| vip-i | {counts[0]['balanced']} [" in section and "of 16 (1 trials)" in section
+    assert f"| vip-i | {counts[0]['balanced']} [" in section and "of 16 (1 trial)" in section
     # the run is logged to the start experiment, not to Figure 5b's
     reader = StoreReader(copy)
     assert len(reader.runs_with_role(FIG5B_START["name"], "figure6")) == 1
@@ -318,7 +318,7 @@ def test_the_counts_table_lists_each_trials_balanced_pushes_and_dashes_older_cou
     old = {"B": [{"balanced": 3, "of": 16}]}  # counted before figure6 recorded the indices
     rows = counts_table({**new, **old}, "cmd").splitlines()
     assert "| A | 1 [0, 2] of 16 (2 trials) | 2, 0 | [0 5], [] |" in rows
-    assert "| B | 3 [3, 3] of 16 (1 trials) | 3 | - |" in rows
+    assert "| B | 3 [3, 3] of 16 (1 trial) | 3 | - |" in rows
 
 
 def test_every_plan_is_played_at_every_push_and_checked_by_independent_rollouts(store):

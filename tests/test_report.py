@@ -222,7 +222,7 @@ def test_two_link_sweep_has_its_heat_map_table_and_figure_5a_beside_its_setting(
     rows = [r for r in section.splitlines() if r.startswith(("| VIP-I |", "| VIP-M |"))]
     assert len(rows) == 6 and all("| 1/1 |" in r for r in rows)
     assert "| time/trial | CPU/trial | commit |" in section
-    assert all(re.search(r"\| [0-9.]+ (s|min|h) \(1 trials\) \|", r) for r in rows)
+    assert all(re.search(r"\| [0-9.]+ (s|min|h) \(1 trial\) \|", r) for r in rows)
     assert "but for the swept value (12 ep x 6)" in section
     assert [r.split(" | ")[2] for r in rows if r.startswith("| VIP-M |")] == ["-", "-"]
     png = tmp_path / "docs" / "reproduction" / "sweep_two_link_heatmap.png"

@@ -51,5 +51,24 @@ def test_points_that_differ_only_in_p_z_and_give_the_same_trials_are_named():
         ("A", "B", 2)
     ]
     text = _same_trials_text([a, b, c, d], "P_z")
-    assert "`A` and `B` over 2 trial(s)" in text and "`C`" not in text and "`D`" not in text
+    assert "`A` and `B` over 2 trials" in text and "`C`" not in text and "`D`" not in text
     assert _same_trials_text([a, c, d], "P_z") == ""
+
+
+def test_figure_5a_beside_its_sweep_point_gives_its_spread_over_all_its_trials():
+    """The sweep's point at Figure 5a's setting has fewer trials than Figure 5a's line; the
+    line's quartiles over all its trials are printed as one point's seed-to-seed spread."""
+    from types import SimpleNamespace
+
+    from sweep.report_sweeps import _against_5a
+
+    mine = _point("VIP-I n_act=10 P_z=300", 300, [[5.0, 2.0]])
+    theirs = _point("VIP-I", 300, [[5.0, 2.0], [4.0, 1.0], [4.0, 3.0]])
+    fig5a = SimpleNamespace(by_variant=lambda: {"VIP-I": [theirs]})
+    ctx = SimpleNamespace(exp=lambda key: fig5a if key == "5a" else None)
+    text = _against_5a(ctx, SimpleNamespace(points=[mine]))
+    assert "is Figure 5a's VIP-I (final cost here / there): trial 0 2 / 2" in text
+    assert "(Figure 5a's VIP-I over its 3 trials: 2 [1.5, 2.5], the seed-to-seed" in text
+    # as many trials here as there: nothing to add
+    same = _against_5a(ctx, SimpleNamespace(points=[_point("x", 300, [[5.0, 2.0]] * 3)]))
+    assert "over its" not in same and "trial 2 2 / 3" in same
