@@ -183,6 +183,42 @@ def status(tracking_uri, store):
         )
         for line in tracking.progress_lines(parents, children):
             click.echo("  unfinished " + line)
+        for line in config_gaps(exp.tags.get("vip.config", ""), parents):
+            click.echo("  " + line)
+
+
+def config_gaps(path: str, parents) -> list[str]:
+    """What the experiment's config declares beyond what the store holds: its points never
+    started, and the stored points run to fewer trials than it declares (``--set
+    trials=K``, ``--only``). Read only when the config's path, as the run was given it,
+    is a file from here; a config that no longer reads is said, not raised (status must
+    not fail on an old store)."""
+    from pathlib import Path
+
+    from sweep.config import load
+
+    if not path or not Path(path).is_file():
+        return []
+    try:
+        config = load(path, dry_run=False)
+    except ConfigError as exc:
+        return [f"config not read: {exc}"]
+    stored = {p.info.run_name for p in parents}
+    never = [p.label for p in config.points if p.label not in stored]
+    short = [p for p in parents if int(p.data.params.get("trials", 0)) < config.trials]
+    lines = []
+    if never:
+        lines.append(
+            f"never started: {len(never)} of the config's {len(config.points)} points: "
+            + ", ".join(never)
+        )
+    if short:
+        counts = sorted({int(p.data.params.get("trials", 0)) for p in short})
+        lines.append(
+            f"run to fewer trials than the config's {config.trials}: {len(short)} points "
+            f"(to {', '.join(map(str, counts))})"
+        )
+    return lines
 
 
 @cli.command()

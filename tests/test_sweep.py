@@ -304,6 +304,15 @@ def test_cli_default_local_ray_compare_and_status(tmp_path):
     assert "cli: 4/4 points complete, 4/4 trials finished, 0 failed, 0 unfinished" in status
     again = run_cli(["run", str(path), "--workers", "2"], cwd=tmp_path)
     assert again.returncode == 0 and "4 already finished in MLflow, running 0" in again.stderr
+    # the config now declares more than the store holds: status reads it and says what
+    small_config(tmp_path, name="cli", trials=2, sweep={"N": [200, 300, 400]})
+    status = run_cli(["status"], cwd=tmp_path).stdout
+    assert "cli: 4/4 points complete, 4/4 trials finished" in status
+    assert "  never started: 2 of the config's 6 points: VIP-M N=400, VIP-I N=400" in status
+    assert "  run to fewer trials than the config's 2: 4 points (to 1)" in status
+    path.write_text("name: [")  # no longer reads: said, and status still ends well
+    broken = run_cli(["status"], cwd=tmp_path)
+    assert broken.returncode == 0 and "  config not read: " in broken.stdout
 
 
 def test_two_node_cluster_and_mlflow_tracking_server(tmp_path):
