@@ -6,6 +6,7 @@ Exit status: 0 done, 1 some trials failed, 2 a bad config or bad arguments, 130 
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import click
 from mlflow.tracking import MlflowClient
@@ -21,7 +22,7 @@ from sweep.cli_store import (
     uri_option,
 )
 from sweep.cli_ui import ui
-from sweep.config import ConfigError
+from sweep.config import ConfigError, load
 from sweep.rows_format import format_rows
 
 
@@ -193,10 +194,6 @@ def config_gaps(path: str, parents) -> list[str]:
     trials=K``, ``--only``). Read only when the config's path, as the run was given it,
     is a file from here; a config that no longer reads is said, not raised (status must
     not fail on an old store)."""
-    from pathlib import Path
-
-    from sweep.config import load
-
     if not path or not Path(path).is_file():
         return []
     try:
@@ -205,7 +202,8 @@ def config_gaps(path: str, parents) -> list[str]:
         return [f"config not read: {exc}"]
     stored = {p.info.run_name for p in parents}
     never = [p.label for p in config.points if p.label not in stored]
-    short = [p for p in parents if int(p.data.params.get("trials", 0)) < config.trials]
+    run_to = [int(p.data.params.get("trials", 0)) for p in parents]
+    short = [k for k in run_to if k < config.trials]
     lines = []
     if never:
         lines.append(
@@ -213,10 +211,9 @@ def config_gaps(path: str, parents) -> list[str]:
             + ", ".join(never)
         )
     if short:
-        counts = sorted({int(p.data.params.get("trials", 0)) for p in short})
         lines.append(
             f"run to fewer trials than the config's {config.trials}: {len(short)} points "
-            f"(to {', '.join(map(str, counts))})"
+            f"(to {', '.join(map(str, sorted(set(short))))})"
         )
     return lines
 

@@ -170,14 +170,16 @@ def _against_5a(ctx: Context, exp) -> str:
             continue
         a, b = mine.final_by_trial(), theirs.final_by_trial()
         cells = "; ".join(f"trial {i} {num(a[i])} / {num(b[i])}" for i in a if i in b)
-        if cells:
-            found.append(f"`{mine.label}` is Figure 5a's {name} (final cost here / there): {cells}")
-            over = line(name, [theirs], "cost")
-            if over is not None and over.n_trials > len(a):
-                found[-1] += (
-                    f" (Figure 5a's {name} over its {n_trials(over.n_trials)}: "
-                    f"{over.final_text}, the seed-to-seed spread of one point)"
-                )
+        if not cells:
+            continue
+        text = f"`{mine.label}` is Figure 5a's {name} (final cost here / there): {cells}"
+        over = line(name, [theirs], "cost")
+        if over is not None and over.n_trials > len(a):
+            text += (
+                f" (Figure 5a's {name} over its {n_trials(over.n_trials)}: "
+                f"{over.final_text}, the seed-to-seed spread of one point)"
+            )
+        found.append(text)
     return ("; ".join(found) + ".\n\n") if found else ""
 
 
