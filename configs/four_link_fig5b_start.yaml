@@ -66,6 +66,15 @@
 # "CMA-ES sigma0 0.0447 17.5 N s", "20 N s" and "25 N s" (ours): the same one-plan baseline
 # at the larger pushes, each differing from the 15 N s line in force_norm alone: where does
 # one plan for all 16 directions stop being enough, i.e. where does the context matter?
+# "ramp 15-25 N s" (ours, a curriculum, not in the paper): the N 3000 line with its training
+# pushes scaled from 0.6 (15 N s, the size VIP learned: 16 of 16 counted) up to 1 (25 N s)
+# linearly over the first 45,000 episodes, then 15,000 episodes at 25 N s (budget.ramp_from,
+# budget.ramp_episodes; vip.run_experiment). The whole push is scaled, its noise with it
+# (+-1.5 N s at the start). Evaluations, and the counts, are at the 25 N s pushes throughout.
+# Since the push is VIP's context, the policy for a push is computed from the samples of
+# slightly smaller pushes: can the context carry what was learned at 15 N s to 25 N s?
+# It differs from "N 3000" in the ramp alone; "CMA-ES sigma0 0.0447 ramp 15-25 N s" is the
+# one-plan baseline with the same ramp (differs from "CMA-ES sigma0 0.0447 25 N s" in it).
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -165,6 +174,17 @@ variants:
   CMA-ES sigma0 0.0447 25 N s:
     learner: cmaes
     hyper: {sigma0: 0.0447, popsize: 30, report: mean}
+  VIP-I sigma2 0.002 one policy a batch N 3000 ramp 15-25 N s:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000}
+    sweep:
+      budget.situations_per_batch: [1]
+      budget.ramp_from: [0.6]
+      budget.ramp_episodes: [45000]
+  CMA-ES sigma0 0.0447 ramp 15-25 N s:
+    learner: cmaes
+    hyper: {sigma0: 0.0447, popsize: 30, report: mean}
+    sweep: {budget.ramp_from: [0.6], budget.ramp_episodes: [45000]}
   C-REPS 15 N s:
     learner: creps
     plant: {options: {force_norm: 15.0}}

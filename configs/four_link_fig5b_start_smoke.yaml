@@ -16,3 +16,6 @@ variants:
   C-REPS: {learner: creps}
   C-CMA-ES: {learner: ccmaes}
   VIP-I one policy a batch: {projection: I, sweep: {budget.situations_per_batch: [1]}}
+  VIP-I one policy a batch ramp:
+    projection: I
+    sweep: {budget.situations_per_batch: [1], budget.ramp_from: [0.6], budget.ramp_episodes: [30]}

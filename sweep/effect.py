@@ -21,6 +21,8 @@ def _signature(point: Point) -> str:
     budget = [point.episodes, point.batch_size]
     if situations is not None and situations < point.batch_size:
         budget.append(situations)
+    if point.ramp_from is not None:
+        budget += [point.ramp_from, point.ramp_episodes]
     return digest(
         {
             "learner": point.learner,

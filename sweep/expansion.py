@@ -25,6 +25,7 @@ from sweep.schema import (
     LEARNER_KEYS,
     OUTPUT_KEYS,
     PLANT_KEYS,
+    RAMP_KEYS,
     RAY_KEYS,
     SWEEP_BUDGET_KEYS,
     TOP_KEYS,
@@ -77,6 +78,7 @@ def validate(raw: dict, path="<config>", dry_run: bool = True) -> Config:
     situations = budget.get("situations_per_batch")
     if situations is not None:
         situations = check_int(path, "budget.situations_per_batch", situations, 1)
+    ramp = {k: _budget_value(path, f"budget.{k}", k, budget[k]) for k in RAMP_KEYS if k in budget}
     checkpoint_every = budget.get("checkpoint_every")
     if checkpoint_every is not None:
         checkpoint_every = check_int(path, "budget.checkpoint_every", checkpoint_every, 1)
@@ -144,6 +146,8 @@ def validate(raw: dict, path="<config>", dry_run: bool = True) -> Config:
                         "episodes": episodes,
                         "batch_size": batch_size,
                         "situations_per_batch": situations,
+                        **dict.fromkeys(RAMP_KEYS),
+                        **ramp,
                     },
                     assignment=assignment,
                     **common,
@@ -199,6 +203,16 @@ def select_variants(config: Config, names) -> Config:
     return dataclasses.replace(config, points=[p for p in config.points if p.variant in names])
 
 
+def _budget_value(path, key: str, sub: str, value):
+    """A budget value checked as ``sub`` wants: ``ramp_from`` a number in (0, 1], the rest
+    integers >= 1."""
+    if sub != "ramp_from":
+        return check_int(path, key, value, 1)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value <= 1:
+        raise ConfigError(path, key, value, "must be a number in (0, 1]: the start's scale")
+    return float(value)
+
+
 def _check_base_learner(path, learner_cfg: dict, base_hyper: dict) -> None:
     """The top-level learner, projection and hyper are checked even if variants override them."""
     name, projection = learner_cfg.get("name"), learner_cfg.get("projection")
@@ -241,7 +255,7 @@ def _make_point(
             sub = skey.split(".", 1)[1]
             if sub not in SWEEP_BUDGET_KEYS:
                 raise ConfigError(path, key, value, f"sweepable: {sorted(SWEEP_BUDGET_KEYS)}")
-            budget[sub] = check_int(path, key, value, 1)
+            budget[sub] = _budget_value(path, key, sub, value)
             skeys[sub] = key
         else:
             hyper[skey] = value
@@ -251,6 +265,10 @@ def _make_point(
         raise ConfigError(
             path, key, situations, f"must be <= budget.batch_size ({budget['batch_size']})"
         )
+    if (budget["ramp_from"] is None) != (budget["ramp_episodes"] is None):
+        given = "ramp_from" if budget["ramp_episodes"] is None else "ramp_episodes"
+        key = skeys.get(given, f"budget.{given}")
+        raise ConfigError(path, key, budget[given], "ramp_from and ramp_episodes go together")
     if learner_name is None and projection is None:
         raise ConfigError(path, "learner.name", None, "required: which learner to run")
     name_key = skeys.get("learner") or (f"{vkey}.learner" if vkey != "learner" else "learner")
@@ -285,6 +303,8 @@ def _make_point(
         eval_every=eval_every,
         n_eval=n_eval,
         situations_per_batch=situations,
+        ramp_from=budget["ramp_from"],
+        ramp_episodes=budget["ramp_episodes"],
     )
 
 

@@ -51,9 +51,11 @@ TOP_KEYS = {
 PLANT_KEYS = {"name", "options", "actors"}
 LEARNER_KEYS = {"name", "projection", "hyper"}
 VARIANT_KEYS = {"learner", "projection", "hyper", "plant", "sweep"}
-BUDGET_KEYS = {"episodes", "batch_size", "situations_per_batch", "checkpoint_every"}
+# ramp_from, ramp_episodes: the curriculum of vip.run_experiment (ours), both or neither
+RAMP_KEYS = ("ramp_from", "ramp_episodes")
+BUDGET_KEYS = {"episodes", "batch_size", "situations_per_batch", "checkpoint_every", *RAMP_KEYS}
 # checkpoint_every is per config, not swept
-SWEEP_BUDGET_KEYS = {"episodes", "batch_size", "situations_per_batch"}
+SWEEP_BUDGET_KEYS = {"episodes", "batch_size", "situations_per_batch", *RAMP_KEYS}
 EVAL_KEYS = {"every", "n_eval"}
 RAY_KEYS = {"max_retries", "trial_cpus"}
 OUTPUT_KEYS = {"plot", "table"}
@@ -78,12 +80,15 @@ class Point:
     n_eval: int
     # distinct situations per batch (vip.run_experiment); None: one per episode
     situations_per_batch: int | None = None
+    # the training situations' scale from ramp_from to 1 by ramp_episodes; None: no ramp
+    ramp_from: float | None = None
+    ramp_episodes: int | None = None
 
     def spec(self) -> dict:
         """What a trial is run from (apart from its seed), as plain data.
 
-        ``situations_per_batch`` enters only where it is set, so the points (and keys) of
-        every config written before it stay what they were.
+        ``situations_per_batch`` and the ramp enter only where they are set, so the points
+        (and keys) of every config written before them stay what they were.
         """
         out = {
             "learner": self.learner,
@@ -97,6 +102,8 @@ class Point:
         }
         if self.situations_per_batch is not None:
             out["situations_per_batch"] = self.situations_per_batch
+        if self.ramp_from is not None:
+            out["ramp_from"], out["ramp_episodes"] = self.ramp_from, self.ramp_episodes
         return out
 
     def resolved(self) -> dict:

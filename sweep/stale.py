@@ -33,6 +33,8 @@ STRUCTURE = (
     "episodes",
     "batch_size",
     "situations_per_batch",  # absent (one situation an episode) in stores before it
+    "ramp_from",  # absent (no ramp) in stores before it
+    "ramp_episodes",
     "eval_every",
     "n_eval",
     "seed",

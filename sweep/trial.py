@@ -102,6 +102,8 @@ def run_trial(
             n_episodes=spec["episodes"],
             batch_size=spec["batch_size"],
             situations_per_batch=spec.get("situations_per_batch"),
+            ramp_from=spec.get("ramp_from"),
+            ramp_episodes=spec.get("ramp_episodes"),
             eval_every=spec["eval_every"],
             n_eval=spec["n_eval"],
             seed=seeds["env_seed"],

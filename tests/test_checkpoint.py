@@ -246,3 +246,25 @@ def test_one_situation_a_batch_resumes_bitwise_and_is_part_of_the_run():
     state = pickle.loads(saved[0])
     with pytest.raises(ValueError, match="situations_per_batch"):
         vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **RUN)
+
+
+def test_a_ramped_run_resumes_bitwise_and_the_ramp_is_part_of_the_run():
+    run = {**RUN, "ramp_from": 0.5, "ramp_episodes": 40}
+    reference = vip.run_experiment(make("rwr"), plants.make("cannon"), **run)
+    assert curve_data(reference) != curve_data(
+        vip.run_experiment(make("rwr"), plants.make("cannon"), **RUN)
+    )
+    saved = []
+    vip.run_experiment(
+        make("rwr"),
+        plants.make("cannon"),
+        checkpoint_every=20,
+        checkpoint=lambda state: saved.append(pickle.dumps(state)),
+        **run,
+    )
+    state = pickle.loads(saved[0])  # taken at 20 of 60 episodes, in the middle of the ramp
+    resumed = vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **run)
+    assert curve_data(resumed) == curve_data(reference)
+    state = pickle.loads(saved[0])
+    with pytest.raises(ValueError, match="ramp_from"):
+        vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **RUN)

@@ -93,6 +93,28 @@ def test_situations_per_batch_is_part_of_the_point_only_where_set(tmp_path):
     assert swept.point_key(swept.points[0]) == one.point_key(one.points[0])
 
 
+def test_the_ramp_is_part_of_the_point_only_where_set_and_a_half_ramp_names_its_key(tmp_path):
+    plain = cfg.load(write(tmp_path, with_()))
+    assert "ramp_from" not in plain.points[0].spec()
+    ramped = cfg.load(write(tmp_path, with_(budget__ramp_from=0.6, budget__ramp_episodes=10)))
+    spec = ramped.points[0].spec()
+    assert (spec["ramp_from"], spec["ramp_episodes"]) == (0.6, 10)
+    assert ramped.point_key(ramped.points[0]) != plain.point_key(plain.points[0])
+    swept = cfg.load(
+        write(tmp_path, with_(sweep={"budget.ramp_from": [0.6, 1], "budget.ramp_episodes": [10]}))
+    )
+    assert [p.ramp_from for p in swept.points] == [0.6, 1.0]
+    assert swept.points[0].label == "vip-i ramp_from=0.6 ramp_episodes=10"
+    assert swept.point_key(swept.points[0]) == ramped.point_key(ramped.points[0])
+    path = write(tmp_path, with_(sweep={"budget.ramp_from": [0.6]}))
+    with pytest.raises(cfg.ConfigError) as err:
+        cfg.load(path)
+    assert "sweep.budget.ramp_from" in str(err.value) and "go together" in str(err.value)
+    assert str(path) in str(err.value)
+    with pytest.raises(cfg.ConfigError, match=r"budget.ramp_from.*\(0, 1\]"):
+        cfg.load(write(tmp_path, with_(budget__ramp_from=0, budget__ramp_episodes=10)))
+
+
 def test_point_key_ignores_trials_but_not_the_seed(tmp_path):
     a = cfg.load(write(tmp_path, with_()))
     b = cfg.load(write(tmp_path, with_(trials=7)))

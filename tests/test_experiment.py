@@ -98,3 +98,61 @@ def test_as_many_situations_as_episodes_is_the_per_episode_draw():
     plant = plants.make("four_link")
     a = vip.experiment.batch_situations(plant, 30, 30, np.random.default_rng(5))
     np.testing.assert_array_equal(a, plant.sample_contexts(30, np.random.default_rng(5)))
+
+
+def test_ramp_scales_the_training_situations_and_not_the_evaluation():
+    """The curriculum (ours): a batch's situations are the unramped draws times
+    ``ramp_scale(done)``, from ``ramp_from`` to 1 at ``ramp_episodes``; the evaluation
+    situations, and so the curve's meaning, are those of the unramped run."""
+    assert vip.experiment.ramp_scale(0, None, None) == 1.0
+    assert vip.experiment.ramp_scale(0, 0.6, 100) == 0.6
+    assert vip.experiment.ramp_scale(50, 0.6, 100) == pytest.approx(0.8)
+    assert vip.experiment.ramp_scale(150, 0.6, 100) == 1.0
+    plant = plants.make("four_link", n_forces=4)
+    seen = []
+
+    class Recording(VIP):
+        def tell(self, contexts, params, costs):
+            seen.append(np.array(contexts))
+            super().tell(contexts, params, costs)
+
+    def run(**ramp):
+        seen.clear()
+        learner = Recording(context_dim=4, param_dim=plant.param_dim, seed=0, n_act=3)
+        evaluated = []
+        original = plant.evaluate
+
+        def evaluate(contexts, params):
+            evaluated.append(np.array(contexts))
+            return original(contexts, params)
+
+        plant.evaluate = evaluate
+        try:
+            vip.run_experiment(learner, plant, 9, batch_size=3, eval_every=9, n_eval=2, **ramp)
+        finally:
+            del plant.evaluate
+        return [s.copy() for s in seen], evaluated
+
+    plain, plain_eval = run()
+    ramped, ramped_eval = run(ramp_from=0.5, ramp_episodes=6)
+    for batch, (a, b) in enumerate(zip(plain, ramped, strict=True)):
+        np.testing.assert_allclose(b, vip.experiment.ramp_scale(3 * batch, 0.5, 6) * a)
+    np.testing.assert_allclose(ramped[0], 0.5 * plain[0])
+    np.testing.assert_array_equal(ramped[2], plain[2])  # at episode 6 the ramp is done
+    np.testing.assert_array_equal(ramped_eval[0], plain_eval[0])  # the episode-0 evaluation
+    np.testing.assert_array_equal(ramped_eval[-1], plain_eval[-1])  # the final one
+
+
+@pytest.mark.parametrize(
+    "ramp, match",
+    [
+        ({"ramp_from": 0.5}, "go together"),
+        ({"ramp_episodes": 10}, "go together"),
+        ({"ramp_from": 0.0, "ramp_episodes": 10}, r"\(0, 1\]"),
+        ({"ramp_from": 1.5, "ramp_episodes": 10}, r"\(0, 1\]"),
+        ({"ramp_from": 0.5, "ramp_episodes": 0}, "ramp_episodes be >= 1"),
+    ],
+)
+def test_a_bad_ramp_is_refused(ramp, match):
+    with pytest.raises(ValueError, match=match):
+        vip.run_experiment(None, plants.make("cannon"), 10, **ramp)

@@ -54,6 +54,19 @@ def evaluation_contexts(plant, n_eval: int, seed: int) -> np.ndarray:
     return np.atleast_2d(np.asarray(plant.sample_contexts(n_eval, eval_rng), dtype=float))
 
 
+def ramp_scale(done: int, ramp_from: float | None, ramp_episodes: int | None) -> float:
+    """The factor on the training situations of a batch after ``done`` episodes (ours).
+
+    A curriculum over the situation's size, not in the paper: ``ramp_from`` at episode 0,
+    rising linearly to 1 at ``ramp_episodes`` and 1 after it; ``None`` (the default): 1.
+    Decision: the situation vector itself is scaled, which means "a smaller push" on the
+    push-recovery plants (their situation is the push, noise included) and is meant for them.
+    """
+    if ramp_from is None:
+        return 1.0
+    return ramp_from + (1.0 - ramp_from) * min(1.0, done / ramp_episodes)
+
+
 def batch_situations(plant, n: int, situations: int | None, rng: np.random.Generator):
     """The ``n`` situations of one training batch (:func:`run_experiment`).
 
@@ -92,6 +105,8 @@ def run_experiment(
     checkpoint_every: int | None = None,
     checkpoint: Callable[[dict], None] | None = None,
     resume: dict | None = None,
+    ramp_from: float | None = None,
+    ramp_episodes: int | None = None,
 ) -> LearningCurve:
     """Run ``n_episodes`` episodes in batches of ``batch_size`` episodes.
 
@@ -104,6 +119,11 @@ def run_experiment(
     the currently estimated policy": one policy computation, 30 samples from it, which
     saves computation only if the 30 episodes share one situation (see
     :func:`batch_situations`).
+
+    ``ramp_from``, ``ramp_episodes`` (ours, a curriculum): every training batch's situations
+    are scaled by :func:`ramp_scale`, from ``ramp_from`` at the start to 1 at
+    ``ramp_episodes``; the evaluation situations are not, so the curve always measures the
+    task itself. Both or neither; the random draws are those of the unramped run.
 
     Training situations come from ``plant.sample_contexts`` with a generator seeded by
     ``seed``; the ``n_eval`` evaluation situations are drawn once from an independent
@@ -131,6 +151,15 @@ def run_experiment(
             f"situations_per_batch must lie in [1, batch_size={batch_size}], "
             f"got {situations_per_batch!r}"
         )
+    if (ramp_from is None) != (ramp_episodes is None):
+        raise ValueError(
+            f"ramp_from and ramp_episodes go together, got {ramp_from!r} and {ramp_episodes!r}"
+        )
+    if ramp_from is not None and not (0.0 < ramp_from <= 1.0 and ramp_episodes >= 1):
+        raise ValueError(
+            f"ramp_from must lie in (0, 1] and ramp_episodes be >= 1, got {ramp_from!r} and "
+            f"{ramp_episodes!r}"
+        )
     if n_episodes < 1 or batch_size < 1 or eval_every < 1 or n_eval < 1:
         raise ValueError(
             "n_episodes, batch_size, eval_every and n_eval must be >= 1, got "
@@ -148,6 +177,7 @@ def run_experiment(
         given = {"n_episodes": n_episodes, "batch_size": batch_size, "eval_every": eval_every}
         given["seed"] = seed
         given["situations_per_batch"] = situations_per_batch
+        given["ramp_from"], given["ramp_episodes"] = ramp_from, ramp_episodes
         for key, value in given.items():
             if resume.get(key) != value:  # snapshots before the key have None
                 raise ValueError(
@@ -185,6 +215,8 @@ def run_experiment(
     while done < n_episodes:
         n = min(batch_size, n_episodes - done)
         contexts = batch_situations(plant, n, situations_per_batch, train_rng)
+        if ramp_from is not None:
+            contexts = ramp_scale(done, ramp_from, ramp_episodes) * np.asarray(contexts)
         params = learner.ask(contexts)
         result = plant.evaluate(contexts, params)
         learner.tell(contexts, params, result.cost)
@@ -212,6 +244,8 @@ def run_experiment(
                     "n_episodes": n_episodes,
                     "batch_size": batch_size,
                     "situations_per_batch": situations_per_batch,
+                    "ramp_from": ramp_from,
+                    "ramp_episodes": ramp_episodes,
                     "eval_every": eval_every,
                     "seed": seed,
                 }
