@@ -16,6 +16,9 @@ Decisions:
   the lowest median final cost, among all contextual lines at that push size (VIP's
   settings and the peers). Choosing after the fact among several lines favours the
   contextual side; the reading states it.
+- A line trained with the push-size ramp (``budget.ramp_from``, ours) is set beside the
+  one-plan line with the same ramp only, in a row of its own ("25 N s, ramped from 0.6");
+  the figure, over the push size, leaves these rows out.
 - The costs are compared with :func:`sweep.report_stats.compare` (one plan as the first
   side: a positive margin means one plan is cheaper); each line's costs are at its own
   evaluation pushes (the same plant options, so the same draws).
@@ -48,6 +51,7 @@ class Entry:
     counted: tuple[int, ...]  # per trial: nominal pushes its final policy mean balances
     costs: np.ndarray  # per trial: the final evaluation cost
     cost_line: Line | None = None  # its cost curve: trials, budget, time and commits
+    ramp_from: float | None = None  # the training pushes' scale at the start (None: no ramp)
 
     @property
     def counted_median(self) -> float:
@@ -58,11 +62,17 @@ class Entry:
         return float(np.median(self.costs)) if self.costs.size else float("nan")
 
 
+def _task(e: Entry) -> tuple[float, float]:
+    return (e.force_norm, -1.0 if e.ramp_from is None else e.ramp_from)
+
+
 def by_push_size(entries: list[Entry]) -> list[tuple[float, Entry, Entry]]:
-    """``(force_norm, one plan, best contextual)`` for every push size that has both."""
+    """``(force_norm, one plan, best contextual)`` for every push size (and ramp) that has
+    both; the unramped row of a push size before its ramped ones."""
     out = []
-    for force in sorted({e.force_norm for e in entries}):
-        here = [e for e in entries if e.force_norm == force and e.counted]
+    for task in sorted({_task(e) for e in entries}):
+        force = task[0]
+        here = [e for e in entries if _task(e) == task and e.counted]
         one = [e for e in here if e.learner == ONE_PLAN]
         contextual = [e for e in here if e.learner != ONE_PLAN]
         if not one or not contextual:
@@ -98,6 +108,7 @@ def entries(ctx: Context) -> list[Entry]:
         figure_5b_task = options["n_forces"] == N_DIRECTIONS and options["force_noise"] == noise
         if not figure_5b_task or cost is None or not rows:
             continue
+        ramp = p0.param("ramp_from")
         out.append(
             Entry(
                 variant,
@@ -106,6 +117,7 @@ def entries(ctx: Context) -> list[Entry]:
                 tuple(int(r["balanced"]) for r in rows),
                 np.asarray(cost.per_trial, dtype=float),
                 cost,
+                None if ramp is None else float(ramp),
             )
         )
     return out
@@ -121,9 +133,16 @@ def _counted(e: Entry) -> str:
     return f"{e.counted_median:g} ({n_trials(n)})"
 
 
+def _push(force: float, one: Entry) -> str:
+    ramp = "" if one.ramp_from is None else f", ramped from {one.ramp_from:g}"
+    return f"{force:g} N s{ramp}"
+
+
 def _figure(ctx: Context, pairs, entries_: list[Entry]) -> str:
     """Counted pushes against the push size: one plan, the best contextual line, and the
-    other contextual lines' medians; the PNG's markdown."""
+    other contextual lines' medians (the unramped ones); the PNG's markdown."""
+    pairs = [(f, one, best) for f, one, best in pairs if one.ramp_from is None]
+    entries_ = [e for e in entries_ if e.ramp_from is None]
     shown = {e.name for _, one, best in pairs for e in (one, best)}
     sides = {
         "one plan (CMA-ES)": [(f, one.counted) for f, one, _ in pairs],
@@ -153,11 +172,11 @@ def context_section(ctx: Context) -> str:
         sure = report_stats.compare(one.costs, best.costs)
         cost_cmp = "-" if sure is None else f"{100 * sure.margin:.1f} % (p = {sure.p:.2g})"
         rows.append(
-            [f"{force:g} N s", _counted(one), num(one.cost_median), f"`{best.name}`"]
+            [_push(force, one), _counted(one), num(one.cost_median), f"`{best.name}`"]
             + [_counted(best), num(best.cost_median), cost_cmp, reading(one, best)]
         )
         ours.append(
-            f"{force:g} N s: {one.counted_median:g} ({len(one.counted)}) vs "
+            f"{_push(force, one)}: {one.counted_median:g} ({len(one.counted)}) vs "
             f"{best.counted_median:g} ({len(best.counted)})"
         )
     row(ctx, "5b (context)", "(not in the paper; its premise: the push decides the plan)",
@@ -177,5 +196,7 @@ def context_section(ctx: Context) -> str:
         "(C_contextual - C_one plan) / |C_contextual| of the median final costs, with a "
         "one-sided Mann-Whitney U test of one plan's costs being lower (`sweep.report_stats`; "
         '"-" with fewer than 2 trials a side). Only lines over the 16 directions with the '
-        "+-2.5 N s noise.\n\n" + table(header, rows)
+        '+-2.5 N s noise. A row "ramped from" sets the lines trained with the push-size ramp '
+        "(`budget.ramp_from`, ours: smaller pushes first) side by side, one plan and "
+        "contextual with the same ramp; the figure leaves those rows out.\n\n" + table(header, rows)
     )

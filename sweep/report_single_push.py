@@ -224,7 +224,12 @@ START_NOTE = (
     "the plant's `renormalise: true` (the noise turns the push, |F| stays 25 N s). \"20 N "
     's", "15 N s" (ours): "N 3000" at `force_norm` 20 or 15 (the +-2.5 N s noise kept), '
     "where the stiff start plan alone holds none of the 16 nominal pushes; their counts are "
-    'at their own push size; "20 N s no noise" (ours): "20 N s" with `force_noise: 0`.'
+    'at their own push size; "20 N s no noise" (ours): "20 N s" with `force_noise: 0`. '
+    '"ramp 15-25 N s" (ours, a curriculum): "N 3000" with its training pushes scaled from '
+    "0.6 (15 N s) up to 25 N s over the first 45,000 episodes, then 15,000 at 25 N s "
+    "(`budget.ramp_from`, `budget.ramp_episodes`; the noise is scaled with the push); its "
+    'evaluations and counts are at 25 N s throughout. "CMA-ES sigma0 0.0447 ramp 15-25 N s" '
+    "is the one-plan baseline with the same ramp."
 )
 
 
@@ -282,6 +287,7 @@ def figure_5b_start(ctx: Context) -> str:
     )
     text += unfinished_text(exp, ctx.config("5b-start"))
     text += noise_text(cost_lines)
+    text += ramp_text(cost_lines)
     if not counts:
         smoke = " --smoke" if ctx.smoke else ""
         return text + (
@@ -292,6 +298,7 @@ def figure_5b_start(ctx: Context) -> str:
 
 
 NO_NOISE = " no noise"
+RAMP = " ramp 15-25 N s"  # the push-size ramp's lines (configs/four_link_fig5b_start.yaml)
 
 
 def noise_text(cost_lines: dict) -> str:
@@ -310,6 +317,28 @@ def noise_text(cost_lines: dict) -> str:
         "so with the noise for the one and without it for the other",
         first="no noise",
         second="noise",
+    )
+
+
+def ramp_text(cost_lines: dict) -> str:
+    """Each "... ramp 15-25 N s" line against the same line without the ramp (named without
+    the suffix, or with " 25 N s" for the lines named by their push size), on their trials'
+    final costs; empty where a line has no partner."""
+    pairs = []
+    for variant, c in cost_lines.items():
+        if not variant.endswith(RAMP):
+            continue
+        base = variant.removesuffix(RAMP)
+        twin = next((t for t in (base, f"{base} 25 N s") if t in cost_lines), None)
+        if twin is not None:
+            pairs.append((twin, c, cost_lines[twin]))
+    if not pairs:
+        return ""
+    return "\n\n" + report_stats.how_sure_text(
+        pairs,
+        note="; both lines' costs are at the same 25 N s evaluation pushes",
+        first="ramp",
+        second="no ramp",
     )
 
 

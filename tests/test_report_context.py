@@ -9,11 +9,11 @@ from sweep import report_context as rc
 from sweep.report_lines import Context, Line
 
 
-def _e(name, learner, force, counted, costs):
+def _e(name, learner, force, counted, costs, ramp_from=None):
     costs = np.asarray(costs, dtype=float)
     n = costs.size
     cost_line = Line(name, np.arange(2), {}, (1.0,) * 3, n, 3, "60000 ep x 30", 60.0, [name])
-    return rc.Entry(name, learner, force, tuple(counted), costs, cost_line)
+    return rc.Entry(name, learner, force, tuple(counted), costs, cost_line, ramp_from)
 
 
 ENTRIES = [
@@ -25,6 +25,26 @@ ENTRIES = [
     _e("VIP 25 b", "vip-i", 25.0, [3], [25000]),  # as many counted, cheaper: the best
     _e("VIP 20", "vip-i", 20.0, [7, 7, 7], [12600] * 3),  # no one-plan line at 20: no row
 ]
+RAMPED = [  # the push-size ramp: set beside each other only
+    _e("CMA 25 ramp", "cmaes", 25.0, [0], [30000], 0.6),
+    _e("VIP 25 ramp", "vip-i", 25.0, [9], [9000], 0.6),
+]
+
+
+def test_ramped_lines_get_a_row_of_their_own_and_stay_out_of_the_figure(monkeypatch, tmp_path):
+    pairs = rc.by_push_size(ENTRIES + RAMPED)
+    assert [(f, one.name, best.name) for f, one, best in pairs] == [
+        (15.0, "CMA 15", "VIP 15"),
+        (25.0, "CMA 25", "VIP 25 b"),  # the ramped VIP line counts more, but is not this row's
+        (25.0, "CMA 25 ramp", "VIP 25 ramp"),
+    ]
+    monkeypatch.setattr(rc, "entries", lambda ctx: ENTRIES + RAMPED)
+    drawn = {}
+    monkeypatch.setattr(rc.plots, "counts_by_push", lambda sides, *a: drawn.update(sides))
+    monkeypatch.setattr(rc.plots, "save", lambda fig, path: None)
+    text = rc.context_section(Context(reader=None, out=tmp_path, png_dir=""))
+    assert "| 25 N s, ramped from 0.6 | 0 (1 trial) | 3e+04 | `VIP 25 ramp` | 9 (1 trial) |" in text
+    assert drawn["one plan (CMA-ES)"] == [(15.0, (16, 16, 15)), (25.0, (1, 2))]
 
 
 def test_each_push_size_with_both_sides_gets_one_plan_and_the_best_contextual_line():

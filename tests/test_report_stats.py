@@ -87,3 +87,21 @@ def test_the_5b_start_noise_check_pairs_each_no_noise_line_with_its_noisy_twin()
     sure = compare([1.0, 2.0, 3.0], [9.0, 10.0, 11.0])
     assert f"| {sure.p:.2g} |" in rows[0] and "| p (no noise lower) |" in text
     assert noise_text({"B no noise": lines["B no noise"]}) == ""
+
+
+def test_the_5b_start_ramp_check_pairs_each_ramp_line_with_its_unramped_twin():
+    from sweep.report_single_push import ramp_text
+
+    lines = {
+        "V N 3000": _line("V N 3000", [9.0, 10.0, 11.0]),
+        "V N 3000 ramp 15-25 N s": _line("V N 3000 ramp 15-25 N s", [1.0, 2.0, 3.0]),
+        "C 25 N s": _line("C 25 N s", [5.0, 6.0]),
+        "C ramp 15-25 N s": _line("C ramp 15-25 N s", [7.0, 8.0]),  # its twin is "C 25 N s"
+        "D ramp 15-25 N s": _line("D ramp 15-25 N s", [1.0, 2.0]),  # no twin: not compared
+    }
+    text = ramp_text(lines)
+    rows = [r for r in text.splitlines() if r.startswith("| V") or r.startswith("| C")]
+    assert [r.split(" | ")[0] for r in rows] == ["| V N 3000", "| C 25 N s"]
+    sure = compare([1.0, 2.0, 3.0], [9.0, 10.0, 11.0])
+    assert f"| {sure.p:.2g} |" in rows[0] and "ramp against no ramp" in text
+    assert ramp_text({"D ramp 15-25 N s": lines["D ramp 15-25 N s"]}) == ""
