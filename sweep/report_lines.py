@@ -149,12 +149,15 @@ def line(name: str, points, series: str) -> Line | None:
     finals = np.percentile(stack[:, -1], [50, 25, 75])
     p0 = points[0]
     budget = f"{p0.param('episodes')} ep x {p0.param('batch_size')}"
+    notes = []
     situations = p0.param("situations_per_batch")
     if situations is not None:  # a batch of repeated situations (vip.run_experiment)
-        budget += f" ({situations} situation{'' if str(situations) == '1' else 's'} a batch)"
+        notes.append(f"{situations} situation{'' if str(situations) == '1' else 's'} a batch")
     ramp_from = p0.param("ramp_from")
     if ramp_from is not None:  # the curriculum of vip.run_experiment
-        budget += f" (situations scaled from {ramp_from} to 1 by {p0.param('ramp_episodes')} ep)"
+        notes.append(f"situations scaled from {ramp_from} to 1 by {p0.param('ramp_episodes')} ep")
+    if notes:
+        budget += f" ({'; '.join(notes)})"
     seconds = float(np.median([s for p in points for s in p.seconds] or [np.nan]))
     commits = list(dict.fromkeys(c for p in points for c in p.commits))
     return Line(
