@@ -301,18 +301,27 @@ NO_NOISE = " no noise"
 RAMP = " ramp 15-25 N s"  # the push-size ramp's lines (configs/four_link_fig5b_start.yaml)
 
 
+def twin_text(cost_lines: dict, suffix: str, twin_suffixes=("",), **how_sure) -> str:
+    """Each line named "... <suffix>" against its twin, the same name with ``suffix``
+    replaced by the first of ``twin_suffixes`` that names a line, on their trials' final
+    costs (``sweep.report_stats.how_sure_text``, given ``how_sure``); empty where no line
+    has a twin."""
+    pairs = []
+    for variant, c in cost_lines.items():
+        if not variant.endswith(suffix):
+            continue
+        base = variant.removesuffix(suffix)
+        twin = next((base + t for t in twin_suffixes if base + t in cost_lines), None)
+        if twin is not None:
+            pairs.append((twin, c, cost_lines[twin]))
+    return "\n\n" + report_stats.how_sure_text(pairs, **how_sure) if pairs else ""
+
+
 def noise_text(cost_lines: dict) -> str:
-    """Each "... no noise" line against the same line with the +-2.5 N s push noise, on
-    their trials' final costs (``sweep.report_stats``); empty where a line has no partner."""
-    pairs = [
-        (noisy, c, cost_lines[noisy])
-        for variant, c in cost_lines.items()
-        if variant.endswith(NO_NOISE) and (noisy := variant.removesuffix(NO_NOISE)) in cost_lines
-    ]
-    if not pairs:
-        return ""
-    return "\n\n" + report_stats.how_sure_text(
-        pairs,
+    """Each "... no noise" line against the same line with the +-2.5 N s push noise."""
+    return twin_text(
+        cost_lines,
+        NO_NOISE,
         note="; each line's costs are at its own evaluation pushes, drawn by its plant, "
         "so with the noise for the one and without it for the other",
         first="no noise",
@@ -322,20 +331,11 @@ def noise_text(cost_lines: dict) -> str:
 
 def ramp_text(cost_lines: dict) -> str:
     """Each "... ramp 15-25 N s" line against the same line without the ramp (named without
-    the suffix, or with " 25 N s" for the lines named by their push size), on their trials'
-    final costs; empty where a line has no partner."""
-    pairs = []
-    for variant, c in cost_lines.items():
-        if not variant.endswith(RAMP):
-            continue
-        base = variant.removesuffix(RAMP)
-        twin = next((t for t in (base, f"{base} 25 N s") if t in cost_lines), None)
-        if twin is not None:
-            pairs.append((twin, c, cost_lines[twin]))
-    if not pairs:
-        return ""
-    return "\n\n" + report_stats.how_sure_text(
-        pairs,
+    the suffix, or with " 25 N s" for the lines named by their push size)."""
+    return twin_text(
+        cost_lines,
+        RAMP,
+        ("", " 25 N s"),
         note="; both lines' costs are at the same 25 N s evaluation pushes",
         first="ramp",
         second="no ramp",
