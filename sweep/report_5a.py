@@ -172,6 +172,17 @@ def figure_5a(ctx: Context) -> str:
             first="VIP-I",
             second="peer",
         )
+    if "VIP-I" in cost and "VIP-single" in cost:  # the paper: I "slightly" below VIP-single
+        text += "\n\n" + report_stats.how_sure_text(
+            [("VIP-I against VIP-single", cost["VIP-I"], cost["VIP-single"])],
+            note=(
+                "; the paper's ordering; VIP-single's trial i is its 10 points' mean, whose "
+                "forces reach 26.25 N s where VIP-I's stop at 25, which if anything favours "
+                "VIP-I"
+            ),
+            first="VIP-I",
+            second="VIP-single",
+        )
     return text
 
 

@@ -138,6 +138,15 @@ def test_vip_single_is_the_mean_over_its_points_and_checked_against_vip_i(store,
     assert f"VIP-single {num(c_s)} (mean over its points)" in row["ours"]
     verdict = "yes" if c_s > c_i else "**no**"
     assert f"VIP-single worse than VIP-I: {verdict}" in row["check"]
+    # how sure: VIP-I's trials against VIP-single's per-trial means over its points
+    md = (tmp_path / "docs" / "REPRODUCTION.md").read_text()
+    section = md.split("## Figure 5a")[1].split("\n## ")[0].split("VIP-I against VIP-single, how")
+    cells = next(r for r in section[1].splitlines() if r.startswith("| VIP-I against VIP-single"))
+    cells = [c.strip() for c in cells.strip("| ").split(" | ")]
+    single = [np.mean([p[i] for p in points]) for i in (0, 1)]
+    sure = compare(list(costs["VIP-I"].values()), single)
+    assert cells[2] == f"`VIP-single` {num(sure.median_m)} (2)"
+    assert cells[3] == f"{100 * sure.margin:.1f} %" and cells[5] == f"{sure.p:.2g}"
 
 
 def test_the_summary_names_each_lines_trial_count_where_they_differ():
