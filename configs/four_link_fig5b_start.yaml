@@ -43,6 +43,9 @@
 # of "we always normalized the force vector F, such that |F| = 25 Ns": the noise turns the
 # push and |F| stays 25 N s, where the lines above add it after the normalisation (|F| about
 # 20-30 N s). "1 direction renormalised" differs from "1 direction" in that alone.
+# "1 direction no noise" (ours): "1 direction" with force_noise 0, the one nominal push
+# exactly, so the report's no-noise check pairs the two: is it the noise that 15,000
+# episodes of one direction do not overcome? It differs from "1 direction" in that alone.
 # "20 N s" and "15 N s" (ours, a diagnostic of the push size): the N 3000 line with
 # force_norm 20 or 15 (the +-2.5 N s noise kept), where the stiff start plan alone holds
 # 0 of the 16 nominal pushes at either (tests/test_four_link.py). On our robot 25 N s needs the
@@ -125,6 +128,11 @@ variants:
     projection: I
     hyper: {init_action_var: 0.002}
     plant: {options: {n_forces: 1}}
+    sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}
+  VIP-I sigma2 0.002 one policy a batch 1 direction no noise:
+    projection: I
+    hyper: {init_action_var: 0.002}
+    plant: {options: {n_forces: 1, force_noise: 0.0}}
     sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}
   VIP-I sigma2 0.002 one policy a batch 1 direction renormalised:
     projection: I
