@@ -221,10 +221,12 @@ START_NOTE = (
     'sigma2 0.002 one policy a batch" in that alone. "1 direction" (ours): the first '
     "direction alone with Figure 5b's noise, for 15,000 episodes (one direction's share of "
     '"4 directions"; its count is of 1); "1 direction renormalised" (ours): the same with '
-    "the plant's `renormalise: true` (the noise turns the push, |F| stays 25 N s). \"20 N "
-    's", "15 N s" (ours): "N 3000" at `force_norm` 20 or 15 (the +-2.5 N s noise kept), '
-    "where the stiff start plan alone holds none of the 16 nominal pushes; their counts are "
-    'at their own push size; "20 N s no noise" (ours): "20 N s" with `force_noise: 0`. '
+    "the plant's `renormalise: true` (the noise turns the push, |F| stays 25 N s); \"1 "
+    'direction no noise" (ours): "1 direction" with `force_noise: 0`, the one nominal push. '
+    '"20 N s", "15 N s" (ours): "N 3000" at `force_norm` 20 or 15 (the +-2.5 N s noise '
+    "kept), where the stiff start plan alone holds none of the 16 nominal pushes; their "
+    'counts are at their own push size; "20 N s no noise" (ours): "20 N s" with '
+    "`force_noise: 0`. "
     '"ramp 15-25 N s" (ours, a curriculum): "N 3000" with its training pushes scaled from '
     "0.6 (15 N s) up to 25 N s over the first 45,000 episodes, then 15,000 at 25 N s "
     "(`budget.ramp_from`, `budget.ramp_episodes`; the noise is scaled with the push); its "
