@@ -176,9 +176,9 @@ def figure_5a(ctx: Context) -> str:
         text += "\n\n" + report_stats.how_sure_text(
             [("VIP-I against VIP-single", cost["VIP-I"], cost["VIP-single"])],
             note=(
-                "; the paper's ordering; VIP-single's trial i is its 10 points' mean, whose "
-                "forces reach 26.25 N s where VIP-I's stop at 25, which if anything favours "
-                "VIP-I"
+                f"; the paper's ordering; VIP-single's trial i is the mean over its "
+                f"{len(variants['VIP-single'])} points, whose noise takes the top force past "
+                "VIP-I's range, which if anything favours VIP-I"
             ),
             first="VIP-I",
             second="VIP-single",
