@@ -7,6 +7,12 @@ claimed in the store just before it is submitted (``sweep.leases``), so each tri
 once. A trial that another live driver holds is waited for, and its result goes into this
 driver's table as well; if that driver dies, its trials are taken over. The "scheduler"
 below is only a submission loop over ``ray.wait`` (``sweep.ray_tasks``).
+
+Trials are submitted trial-major: every point's trial 0, then every point's trial 1, and so
+on. A sweep stopped part-way (a session's end, a SIGTERM) then leaves whole trial indices
+across its points, which is what a comparison across points needs (Figure 5a's VIP-single
+averages its 10 forces over the trial indices present at every force); point-major order
+left every point one trial short until the very end.
 """
 
 from __future__ import annotations
@@ -167,6 +173,7 @@ def _plan(client, exp_id, config, owner):
             jobs.append(Job(point, i, trial_seeds(config.seed, i), parent_id))
             state.pending += 1
         states[key] = state
+    jobs.sort(key=lambda job: job.index)  # trial-major (module docstring); stable: point order
     return states, jobs, skipped
 
 

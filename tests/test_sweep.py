@@ -176,6 +176,28 @@ def test_resume_runs_only_missing_trials_and_replaces_half_written_runs(ray_clie
     assert (report.ran, report.skipped) == (0, 4)
 
 
+def test_trials_are_submitted_trial_major_so_a_stopped_sweep_leaves_whole_trial_indices(
+    ray_client, tmp_path
+):
+    """The submission order: every point's trial k before any point's trial k + 1, on a
+    new store and on a resumed one (``trials`` raised from 1 to 3)."""
+    from sweep import leases, runner
+
+    config, path = small_config(tmp_path, name="order", trials=1)
+    report, client = sweep(config, tmp_path)
+    assert report.ran == 2
+    config3 = cfg.load(path, ["trials=3"])
+    _, jobs, skipped = runner._plan(client, report.experiment_id, config3, leases.new_owner())
+    assert skipped == 2
+    labels = [p.label for p in config3.points]
+    assert [(j.index, j.point.label) for j in jobs] == [(i, v) for i in (1, 2) for v in labels]
+    fresh, _ = small_config(tmp_path, name="order-new", trials=2)
+    exp_id = tracking.experiment_id(client, fresh.name, artifact_root=tmp_path / "mlruns")
+    _, jobs, _ = runner._plan(client, exp_id, fresh, leases.new_owner())
+    assert [j.index for j in jobs] == [0, 0, 1, 1]
+    assert [j.point.label for j in jobs[:2]] == [p.label for p in fresh.points]
+
+
 def test_only_runs_the_named_variants_and_the_whole_config_resumes_the_rest(ray_client, tmp_path):
     """``run --only VIP-I`` runs that variant's points; the whole config then runs just the
     other variant's, the first trials counted as finished (their resume keys unchanged)."""
