@@ -14,7 +14,7 @@ from mlflow.tracking import MlflowClient
 
 import plants
 from plants.cannon import Cannon
-from sweep import aggregates, tracking
+from sweep import aggregates, leases, runner, tracking
 from sweep import config as cfg
 from sweep.runner import run_sweep
 from sweep.trial import run_trial, trial_seeds
@@ -181,8 +181,6 @@ def test_trials_are_submitted_trial_major_so_a_stopped_sweep_leaves_whole_trial_
 ):
     """The submission order: every point's trial k before any point's trial k + 1, on a
     new store and on a resumed one (``trials`` raised from 1 to 3)."""
-    from sweep import leases, runner
-
     config, path = small_config(tmp_path, name="order", trials=1)
     report, client = sweep(config, tmp_path)
     assert report.ran == 2
