@@ -48,7 +48,8 @@
 # episodes of one direction do not overcome? It differs from "1 direction" in that alone.
 # It is four_link_sigma.yaml's VIP-diag point at 25 N s, 0.002 by another route (the same
 # learner, push, start, budget and seeds; 30 copies of one push a batch there): under one
-# code version their final costs agree to 13-15 significant digits, not bitwise (README).
+# code version their final costs agree to 13-15 significant digits, not bitwise: the
+# evaluation differs (16 copies of the push in one batched call, against one; README).
 # "20 N s" and "15 N s" (ours, a diagnostic of the push size): the N 3000 line with
 # force_norm 20 or 15 (the +-2.5 N s noise kept), where the stiff start plan alone holds
 # 0 of the 16 nominal pushes at either (tests/test_four_link.py). On our robot 25 N s needs the
