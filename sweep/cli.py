@@ -13,6 +13,7 @@ from mlflow.tracking import MlflowClient
 
 from sweep import tracking
 from sweep.aggregates import summary_rows
+from sweep.cli_force_bands import force_bands
 from sweep.cli_store import (
     existing_store,
     store_for_reading,
@@ -374,6 +375,7 @@ def relocate(store):
 
 
 cli.add_command(ui)
+cli.add_command(force_bands)
 
 
 def main():

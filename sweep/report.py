@@ -22,6 +22,7 @@ from sweep import report_cannon as cannon
 from sweep import report_context as context
 from sweep import report_directions as directions
 from sweep import report_figure6 as fig6
+from sweep import report_force_bands as bands
 from sweep import report_robots as robots
 from sweep import report_robustness as robust
 from sweep import report_single_push as single
@@ -55,6 +56,7 @@ def render(
         single.settings_4a(ctx),
         robots.figure_4(ctx, "4b"),
         fig5a.figure_5a(ctx),
+        bands.force_bands_section(ctx),
         robots.figure_5b(ctx),
         single.single_push(ctx),
         single.figure_5b_start(ctx),

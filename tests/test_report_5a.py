@@ -176,3 +176,40 @@ def test_vip_i_is_compared_with_each_peer_and_nothing_else():
         ("VIP-I against C-CMA-ES", "line VIP-I", "line C-CMA-ES"),
     ]
     assert peer_comparisons(variants, {"C-REPS": "line C-REPS"}) == []
+
+
+def test_force_bands_replays_the_kept_plans_and_the_report_shows_the_bands(store, tmp_path):
+    """``vip-sweep force-bands`` on the real store: each kept plan simulated once costs
+    what the trial's last evaluation recorded, the pushes are counted in VIP-single's
+    boxes as the trials' own curve.json files place them, and the report renders it."""
+    from click.testing import CliRunner
+
+    from sweep.cli import cli
+    from sweep.report_data import StoreReader
+
+    name = FIG5A["name"]
+    args = ["force-bands", "--store", str(store), "--experiment", name]
+    bad = CliRunner().invoke(cli, [*args, "--line", "VIP-single"])
+    assert bad.exit_code == 2 and "need at least one line other than 'VIP-single'" in bad.output
+    bad = CliRunner().invoke(cli, [*args, "--line", "nope"])
+    assert bad.exit_code == 2 and "no finished trial of line 'nope'" in bad.output
+    out = CliRunner().invoke(cli, [*args, "--line", "VIP-I", "--line", "VIP-M"])
+    assert out.exit_code == 0, out.output
+    reader = StoreReader(store)
+    (run,) = [r for r in reader.runs_with_role(name, "force_bands") if r.info.status == "FINISHED"]
+    summary = json.loads((reader.artifact_dir(run) / "force_bands.json").read_text())
+    assert summary["final_cost_checked"] == 2 + 2 + 2 * 2  # VIP-I, VIP-M, 2 points x 2
+    assert summary["final_cost_agrees"] == summary["final_cost_checked"]
+    assert summary["bands"] == [[3.75, 6.25], [18.75, 21.25]]
+    assert summary["single"]["pushes"] == [2 * 3, 2 * 3]  # 2 trials x n_eval 3 a point
+    pushes = []
+    for r in reader.runs_with_role(name, "trial"):
+        if reader.client.get_run(r.data.tags[tracking.PARENT]).data.params["variant"] == "VIP-I":
+            result = json.loads((reader.artifact_dir(r) / "curve.json").read_text())
+            pushes += [c[0] for c in result["policy_means"]["contexts"]]
+    expected = [sum(lo <= f < hi for f in pushes) for lo, hi in summary["bands"]]
+    assert summary["lines"]["VIP-I"]["pushes"] == expected
+    md = render(store, tmp_path / "docs", smoke=True).read_text()
+    section = md.split("## Figure 5a: the contextual lines against VIP-single")[1]
+    assert "| VIP-I | 2 |" in section and "| VIP-M | 2 |" in section
+    assert f"(to 1e-6 relative) in {summary['final_cost_checked']} of" in section
