@@ -34,7 +34,9 @@ def force_bands(experiment, lines, single, seed, tracking_uri, store):
         click.echo(f"vip-sweep: no experiment {experiment!r} in this store", err=True)
         sys.exit(2)
     try:
-        summary = measure(reader, experiment, list(lines) or ["VIP-I"], single, seed=seed)
+        summary = measure(
+            reader, experiment, list(lines) or ["VIP-I"], single, echo=click.echo, seed=seed
+        )
     except (LookupError, ValueError) as exc:
         click.echo(f"vip-sweep: {exc}", err=True)
         sys.exit(2)

@@ -72,9 +72,12 @@ def push_costs(plant, contexts, means) -> dict:
     }
 
 
-def _trials(reader: StoreReader, experiment: str, names: tuple[str, ...]) -> dict:
-    """``{line: {point: {"box": (lo, hi), "trials": {k: row}}}}`` of the lines ``names``."""
+def _trials(reader: StoreReader, experiment: str, names: tuple[str, ...], echo=None) -> dict:
+    """``{line: {point: {"box": (lo, hi), "trials": {k: row}}}}`` of the lines ``names``;
+    ``echo`` (if given) hears every 25th simulated trial (the whole of Figure 5a's store
+    takes about a minute and a half)."""
     lines: dict[str, dict] = {name: {} for name in names}
+    done = 0
     for run, label, params, plant, policy in trials_on_their_plants(reader, experiment):
         name = params.get("variant", label)
         if name not in lines or "vip.trial" not in run.data.tags:
@@ -92,6 +95,9 @@ def _trials(reader: StoreReader, experiment: str, names: tuple[str, ...]) -> dic
         row = push_costs(plant, policy["contexts"], policy["means"])
         row["final_cost"] = run.data.metrics.get("final_cost")
         point["trials"][trial] = row
+        done += 1
+        if echo is not None and done % 25 == 0:
+            echo(f"{done} trials simulated")
     for name, points in lines.items():
         if not points:
             raise LookupError(
@@ -232,14 +238,16 @@ def compare_bands(lines: dict, single: dict, n_boot: int = N_BOOT, seed: int = 0
     }
 
 
-def force_bands(reader: StoreReader, experiment: str, lines: list[str], single: str, **kw) -> dict:
+def force_bands(
+    reader: StoreReader, experiment: str, lines: list[str], single: str, echo=None, **kw
+) -> dict:
     """:func:`compare_bands` of the contextual ``lines`` of ``experiment`` against its
     ``single`` line, logged as a ``force_bands`` run (``force_bands.json``) that supersedes
     the earlier one."""
     lines = list(dict.fromkeys(lines))
     if not lines or single in lines:
         raise ValueError(f"need at least one line other than {single!r}, got {lines}")
-    found = _trials(reader, experiment, (*lines, single))
+    found = _trials(reader, experiment, (*lines, single), echo)
     summary = {
         "experiment": experiment,
         "single_line": single,

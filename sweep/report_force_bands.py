@@ -103,7 +103,10 @@ def force_bands_section(ctx: Context, key: str = "5a", figure: str = "5a") -> st
         f"out). {name_single} counts the trial indices {single['trials']}, those finished at "
         "every one of its points. The re-simulated plans cost what the trials' last "
         f"evaluations recorded (to 1e-6 relative) in {summary['final_cost_agrees']} of "
-        f"{summary['final_cost_checked']} trials.\n\n"
+        f"{summary['final_cost_checked']} trials. Not a comparison at equal cost: each of "
+        f"{name_single}'s {len(summary['bands'])} points is a run of the figure's whole "
+        f"budget, so {name_single} spends {len(summary['bands'])} times a contextual line's "
+        f"episodes, and each of its policies covers 1/{len(summary['bands'])} of the range.\n\n"
         "Per band: the mean cost over the pooled pushes (the fraction balanced), n pushes.\n\n"
         + band_table
         + "\n\nBand-matched: the bands' means (medians) averaged with the bands' widths as "
