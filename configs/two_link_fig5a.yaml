@@ -32,3 +32,9 @@ variants:
   VIP-M one policy a batch: {projection: M, sweep: {budget.situations_per_batch: [1]}}
   C-REPS: {learner: creps}
   C-CMA-ES: {learner: ccmaes}
+  # Ours, a diagnostic for `vip-sweep force-bands`: every contextual line above falls on
+  # pushes of 21-25 N s, the top of its range, where VIP-single balances all. Is it the
+  # push or the range's edge? The same VIP-I trained (and evaluated) on U[0, 27.5] N s, all
+  # of it recoverable (docs/FEASIBILITY.md: trajectories found to 28.75 N s); its pushes
+  # are VIP-I's times 1.1 (the same seeds). The band table compares it inside [0, 25].
+  VIP-I range 0-27.5 N s: {projection: I, plant: {options: {force_range: [0.0, 27.5]}}}

@@ -21,3 +21,4 @@ variants:
   VIP-M one policy a batch: {projection: M, sweep: {budget.situations_per_batch: [1]}}
   C-REPS: {learner: creps}
   C-CMA-ES: {learner: ccmaes}
+  VIP-I range 0-27.5 N s: {projection: I, plant: {options: {force_range: [0.0, 27.5]}}}

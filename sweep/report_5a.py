@@ -49,12 +49,20 @@ def two_by_two(variants: dict, cost: dict, succ: dict) -> dict:
     return cells
 
 
+def _plant_params(point) -> dict:
+    return {k: v for k, v in point.params.items() if k.startswith("plant.")}
+
+
 def _single_vip_lines(variants: dict, cost: dict):
     """``(variant, point)`` of the VIP lines that are one sweep point each and have a cost
-    line (VIP-single is several points and stays out)."""
+    line, on the headline VIP-I's plant (VIP-single is several points and stays out, as
+    does a line on another range of pushes)."""
+    head = variants.get("VIP-I")
+    plant = None if not head else _plant_params(head[0])
     for name, pts in variants.items():
         if len(pts) == 1 and pts[0].learner in DEFAULT_TW and name in cost:
-            yield name, pts[0]
+            if plant is None or _plant_params(pts[0]) == plant:
+                yield name, pts[0]
 
 
 def one_policy_a_batch(variants: dict, cost: dict) -> dict:

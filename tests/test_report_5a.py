@@ -44,6 +44,11 @@ FIG5A = {
             "projection": "M",
             "sweep": {"budget.situations_per_batch": [1]},
         },
+        # another range of pushes: a line of its own, never in VIP-I's cell of the 2x2
+        "VIP-I range 0-27.5 N s": {
+            "projection": "I",
+            "plant": {"options": {"force_range": [0.0, 27.5]}},
+        },
     },
 }
 
@@ -193,12 +198,14 @@ def test_force_bands_replays_the_kept_plans_and_the_report_shows_the_bands(store
     assert bad.exit_code == 2 and "need at least one line other than 'VIP-single'" in bad.output
     bad = CliRunner().invoke(cli, [*args, "--line", "nope"])
     assert bad.exit_code == 2 and "no finished trial of line 'nope'" in bad.output
-    out = CliRunner().invoke(cli, [*args, "--line", "VIP-I", "--line", "VIP-M"])
+    wide = "VIP-I range 0-27.5 N s"
+    out = CliRunner().invoke(cli, [*args, "--line", "VIP-I", "--line", "VIP-M", "--line", wide])
     assert out.exit_code == 0, out.output
     reader = StoreReader(store)
     (run,) = [r for r in reader.runs_with_role(name, "force_bands") if r.info.status == "FINISHED"]
     summary = json.loads((reader.artifact_dir(run) / "force_bands.json").read_text())
-    assert summary["final_cost_checked"] == 2 + 2 + 2 * 2  # VIP-I, VIP-M, 2 points x 2
+    assert summary["final_cost_checked"] == 3 * 2 + 2 * 2  # 3 lines, VIP-single 2 points x 2
+    assert summary["line_box"] == [0.0, 25.0]  # the range all three lines trained on
     assert summary["final_cost_agrees"] == summary["final_cost_checked"]
     assert summary["bands"] == [[3.75, 6.25], [18.75, 21.25]]
     assert summary["single"]["pushes"] == [2 * 3, 2 * 3]  # 2 trials x n_eval 3 a point
