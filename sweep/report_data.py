@@ -250,6 +250,21 @@ class StoreReader:
             self.client, [exp.experiment_id], f"tags.`{tracking.ROLE}` = '{role}'"
         )
 
+    def newest_json(self, experiment: str, role: str, filename: str) -> dict | None:
+        """The JSON file ``filename`` of the newest finished run of ``role`` (``vip-sweep
+        robustness``, ``force-bands``), with ``commit`` (its code's, 8 digits) added; None
+        if there is no such run or file."""
+        runs = [r for r in self.runs_with_role(experiment, role) if r.info.status == "FINISHED"]
+        if not runs:
+            return None
+        run = max(runs, key=lambda r: r.info.start_time)
+        directory = self.artifact_dir(run)
+        if directory is None or not (directory / filename).is_file():
+            return None
+        out = json.loads((directory / filename).read_text())
+        out["commit"] = run.data.tags.get("vip.git_commit", "?")[:8]
+        return out
+
 
 def aggregate(curves_stack: np.ndarray) -> dict:
     """Median and quartiles over trials (axis 0)."""

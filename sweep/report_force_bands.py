@@ -9,8 +9,6 @@ final plans. Its margin goes into the 5a summary row's check beside the figure's
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 from sweep.force_bands import ROLE
@@ -18,18 +16,7 @@ from sweep.report_lines import Context, num, table, yes
 
 
 def _summary(ctx: Context, key: str) -> dict | None:
-    runs = [
-        r for r in ctx.reader.runs_with_role(ctx.name(key), ROLE) if r.info.status == "FINISHED"
-    ]
-    if not runs:
-        return None
-    run = max(runs, key=lambda r: r.info.start_time)
-    directory = ctx.reader.artifact_dir(run)
-    if directory is None or not (directory / "force_bands.json").is_file():
-        return None
-    out = json.loads((directory / "force_bands.json").read_text())
-    out["commit"] = run.data.tags.get("vip.git_commit", "?")[:8]
-    return out
+    return ctx.reader.newest_json(ctx.name(key), ROLE, "force_bands.json")
 
 
 def _pct(x: float) -> str:

@@ -12,8 +12,6 @@ the table shows every spread measured.
 
 from __future__ import annotations
 
-import json
-
 from sweep.report_lines import Context, num, table
 from sweep.robustness import ROLE, per_line
 
@@ -21,18 +19,7 @@ HEADLINE = 0.02
 
 
 def _summary(ctx: Context, key: str) -> dict | None:
-    runs = [
-        r for r in ctx.reader.runs_with_role(ctx.name(key), ROLE) if r.info.status == "FINISHED"
-    ]
-    if not runs:
-        return None
-    run = max(runs, key=lambda r: r.info.start_time)
-    directory = ctx.reader.artifact_dir(run)
-    if directory is None or not (directory / "robustness.json").is_file():
-        return None
-    out = json.loads((directory / "robustness.json").read_text())
-    out["commit"] = run.data.tags.get("vip.git_commit", "?")[:8]
-    return out
+    return ctx.reader.newest_json(ctx.name(key), ROLE, "robustness.json")
 
 
 def _cell(stats: dict) -> str:
