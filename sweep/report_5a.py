@@ -158,7 +158,9 @@ def figure_5a(ctx: Context) -> str:
         'named "one policy a batch" (ours): every batch of 30 is one situation '
         "(`budget.situations_per_batch: 1`), so VIP computes one policy a batch and samples "
         "it 30 times, our reading of Section 5.1's \"we always create 30 samples from the "
-        'currently estimated policy"; the other lines draw 30 situations a batch.\n\n'
+        'currently estimated policy"; the other lines draw 30 situations a batch.'
+        + _other_ranges_text(variants, cost)
+        + "\n\n"
         + lines_table(list(cost.values()), {}, "cost")
         + "\n\nSuccess (balanced fraction):\n\n"
         + lines_table([x for x in succ.values() if x is not None], {}, "balanced")
@@ -192,6 +194,33 @@ def figure_5a(ctx: Context) -> str:
             second="VIP-single",
         )
     return text
+
+
+def _other_ranges_text(variants: dict, cost: dict) -> str:
+    """A sentence on the single-point lines trained on another plant than VIP-I's (another
+    range of pushes): their costs average other pushes, so only the band table compares."""
+    head = variants.get("VIP-I")
+    if not head:
+        return ""
+    plant = _plant_params(head[0])
+    other = [
+        name
+        for name, pts in variants.items()
+        if len(pts) == 1 and name in cost and _plant_params(pts[0]) != plant
+    ]
+    if not other:
+        return ""
+    names = ", ".join(f"`{n}`" for n in other)
+    return (
+        f" {names} (ours) learned and were evaluated on another range of pushes than VIP-I "
+        "(their plant options: "
+        + "; ".join(
+            ", ".join(f"{k} {v}" for k, v in sorted(_plant_params(variants[n][0]).items()))
+            for n in other
+        )
+        + "), so their costs average other pushes and are not comparable with the other "
+        "lines'; the band-by-band section below compares them push by push."
+    )
 
 
 PEERS = ("creps", "ccmaes")  # today's contextual policy search (vip.creps, vip.ccmaes)

@@ -93,6 +93,11 @@ def test_the_2x2_puts_every_line_in_its_cell_and_compares_within_columns(store, 
         "`VIP-M`" in rows["VIP-M"].split(" | ")[1] and "(default)" in rows["VIP-M"].split(" | ")[1]
     )
     assert "`VIP-M (model)`" in rows["VIP-M"].split(" | ")[2]
+    # the line on another range of pushes is named as such, its plant options given
+    assert (
+        "`VIP-I range 0-27.5 N s` (ours) learned and were evaluated on another range of "
+        "pushes than VIP-I (their plant options: plant.force_range [0.0, 27.5])" in section
+    )
     cost = final_costs(store)
     summary = json.loads((tmp_path / "docs" / "reproduction" / "summary.json").read_text())
     ours = next(r for r in summary if r["figure"] == "5a")["ours"]
