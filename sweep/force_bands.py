@@ -157,8 +157,10 @@ def bootstrap(line_rows, single_rows, bands, stat=np.mean, n_boot=N_BOOT, seed=0
 def _agrees(row: dict) -> bool | None:
     """Whether the re-simulated plans cost what the curve's last evaluation recorded, to
     1e-6 relative: the kept means come from one ``policy`` call per push, the evaluation's
-    from one batched call, which agree to rounding (``vip.batch_policy``), and a simulated
-    fall turns a difference in the 13th digit into one in the 8th-9th."""
+    from one batched call, which should agree to rounding (``vip.batch_policy``), and a
+    simulated fall turns a difference in the 13th digit into one in the 8th-9th. Where they
+    do not (found 2026-12-21 in some trials of three Figure 5a lines, not yet traced), the
+    band table is of the kept plans, not of the evaluated ones, and the report says so."""
     if row["final_cost"] is None or not row["cost"]:
         return None
     return bool(abs(np.mean(row["cost"]) - row["final_cost"]) <= 1e-6 * abs(row["final_cost"]))
@@ -196,6 +198,22 @@ def _line_stats(rows: list[dict], single_rows: list[dict], bands, n_boot, seed) 
     return out
 
 
+def _agreement(rows: list[dict]) -> dict:
+    """How many of ``rows`` cost, re-simulated, what their curves recorded (:func:`_agrees`),
+    of how many could be checked, and the largest relative difference."""
+    checks = [_agrees(r) for r in rows]
+    diffs = [
+        abs(np.mean(r["cost"]) - r["final_cost"]) / abs(r["final_cost"])
+        for r, c in zip(rows, checks, strict=True)
+        if c is not None and r["final_cost"] != 0
+    ]
+    return {
+        "agrees": sum(c is True for c in checks),
+        "checked": sum(c is not None for c in checks),
+        "max_rel_diff": float(max(diffs, default=0.0)),
+    }
+
+
 def compare_bands(lines: dict, single: dict, n_boot: int = N_BOOT, seed: int = 0) -> dict:
     """The comparison of :func:`force_bands` from the lines' trials (:func:`_trials`): every
     contextual line of ``lines`` against the single line ``single``, in the same bands."""
@@ -220,9 +238,11 @@ def compare_bands(lines: dict, single: dict, n_boot: int = N_BOOT, seed: int = 0
         float(np.mean([p["trials"][k]["final_cost"] for p in points])) for k in single_trials
     ]
     out_lines, checked = {}, [r for p in points for r in p["trials"].values()]
+    out_single["agreement"] = _agreement(checked)
     for name, line_points in lines.items():
         rows = [row for p in line_points.values() for _, row in sorted(p["trials"].items())]
         out_lines[name] = _line_stats(rows, single_rows, bands, n_boot, seed)
+        out_lines[name]["agreement"] = _agreement(rows)
         checked += rows
     checks = [_agrees(r) for r in checked]
     return {

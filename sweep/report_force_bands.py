@@ -30,6 +30,28 @@ def _band_cell(stats: dict, i: int) -> str:
     return text + ("" if not up else f" ({num(up[i])})") + f", n {stats['pushes'][i]}"
 
 
+def _disagreements(summary: dict) -> str:
+    """The lines whose kept plans do not all cost what their curves recorded."""
+    off = [
+        (name, stats["agreement"])
+        for name, stats in [(summary["single_line"], summary["single"]), *summary["lines"].items()]
+        if "agreement" in stats and stats["agreement"]["agrees"] < stats["agreement"]["checked"]
+    ]
+    if not off:
+        return ""
+    return (
+        "; they do not in "
+        + ", ".join(
+            f"{a['checked'] - a['agrees']} of the {a['checked']} trials of {name} (up to "
+            f"{100 * a['max_rel_diff']:.1f} % off)"
+            for name, a in off
+        )
+        + ": there the plans kept by one policy call per push (after the run) are not the "
+        "ones the batched evaluation of the last curve point played, so those lines' bands "
+        "are of the kept plans (not yet traced)"
+    )
+
+
 def force_bands_section(ctx: Context, key: str = "5a", figure: str = "5a") -> str:
     title = f"## Figure {figure}: the contextual lines against VIP-single, band by band (ours)\n\n"
     summary = _summary(ctx, key)
@@ -90,7 +112,8 @@ def force_bands_section(ctx: Context, key: str = "5a", figure: str = "5a") -> st
         f"out). {name_single} counts the trial indices {single['trials']}, those finished at "
         "every one of its points. The re-simulated plans cost what the trials' last "
         f"evaluations recorded (to 1e-6 relative) in {summary['final_cost_agrees']} of "
-        f"{summary['final_cost_checked']} trials. Not a comparison at equal cost: each of "
+        f"{summary['final_cost_checked']} trials{_disagreements(summary)}. Not a comparison "
+        "at equal cost: each of "
         f"{name_single}'s {len(summary['bands'])} points is a run of the figure's whole "
         f"budget, so {name_single} spends {len(summary['bands'])} times a contextual line's "
         f"episodes, and each of its policies covers 1/{len(summary['bands'])} of the range.\n\n"

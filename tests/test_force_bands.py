@@ -80,3 +80,25 @@ def test_a_replayed_plan_agrees_with_its_curve_to_rounding_only():
     assert _agrees(row) is True
     assert _agrees({**row, "final_cost": 201.0}) is False
     assert _agrees({**row, "final_cost": None}) is None
+
+
+def test_trials_whose_kept_plans_are_not_the_evaluated_ones_are_counted_and_named():
+    from sweep.force_bands import _agreement
+    from sweep.report_force_bands import _disagreements
+
+    rows = [
+        trial([1.0], [10.0], final_cost=10.0),
+        trial([1.0], [15.0], final_cost=10.0),  # 50 % off: another plan than the curve's
+        trial([1.0], [10.0], final_cost=None),  # nothing to check against
+    ]
+    a = _agreement(rows)
+    assert a == {"agrees": 1, "checked": 2, "max_rel_diff": pytest.approx(0.5)}
+    summary = {
+        "single_line": "single",
+        "single": {"agreement": {"agrees": 3, "checked": 3, "max_rel_diff": 0.0}},
+        "lines": {"ctx": {"agreement": a}},
+    }
+    said = _disagreements(summary)
+    assert "1 of the 2 trials of ctx (up to 50.0 % off)" in said and "single" not in said
+    summary["lines"]["ctx"]["agreement"] = summary["single"]["agreement"]
+    assert _disagreements(summary) == ""
