@@ -48,6 +48,7 @@ import numpy as np
 
 from sweep import tracking
 from sweep.figure6 import trials_on_their_plants
+from sweep.report_5a import margin  # (C_single - C_line) / |C_single|
 from sweep.report_data import StoreReader
 
 ROLE = "force_bands"
@@ -130,11 +131,6 @@ def matched(line_rows: list[dict], single_rows: list[dict], bands, stat=np.mean)
         return np.nan, np.nan
     width = np.array([hi - lo for lo, hi in bands])[both]
     return float(np.average(a[both], weights=width)), float(np.average(b[both], weights=width))
-
-
-def margin(c_line: float, c_single: float) -> float:
-    """``(C_single - C_line) / |C_single|``: positive where the contextual line is lower."""
-    return (c_single - c_line) / abs(c_single)
 
 
 def bootstrap(line_rows, single_rows, bands, stat=np.mean, n_boot=N_BOOT, seed=0):
@@ -237,21 +233,20 @@ def compare_bands(lines: dict, single: dict, n_boot: int = N_BOOT, seed: int = 0
     out_single["final_costs"] = [
         float(np.mean([p["trials"][k]["final_cost"] for p in points])) for k in single_trials
     ]
-    out_lines, checked = {}, [r for p in points for r in p["trials"].values()]
-    out_single["agreement"] = _agreement(checked)
+    out_lines = {}
+    out_single["agreement"] = _agreement([r for p in points for r in p["trials"].values()])
     for name, line_points in lines.items():
         rows = [row for p in line_points.values() for _, row in sorted(p["trials"].items())]
         out_lines[name] = _line_stats(rows, single_rows, bands, n_boot, seed)
         out_lines[name]["agreement"] = _agreement(rows)
-        checked += rows
-    checks = [_agrees(r) for r in checked]
+    totals = [out_single["agreement"]] + [x["agreement"] for x in out_lines.values()]
     return {
         "bands": [list(b) for b in bands],
         "line_box": list(box),
         "single": out_single,
         "lines": out_lines,
-        "final_cost_agrees": sum(c is True for c in checks),
-        "final_cost_checked": sum(c is not None for c in checks),
+        "final_cost_agrees": sum(t["agrees"] for t in totals),
+        "final_cost_checked": sum(t["checked"] for t in totals),
         "n_boot": n_boot,
         "seed": seed,
         "level": LEVEL,
