@@ -155,8 +155,10 @@ def _agrees(row: dict) -> bool | None:
     1e-6 relative: the kept means come from one ``policy`` call per push, the evaluation's
     from one batched call, which should agree to rounding (``vip.batch_policy``), and a
     simulated fall turns a difference in the 13th digit into one in the 8th-9th. Where they
-    do not (found 2026-12-21 in some trials of three Figure 5a lines, not yet traced), the
-    band table is of the kept plans, not of the evaluated ones, and the report says so."""
+    do not (found 2026-12-21 in some trials of three Figure 5a lines), the band table is of
+    the kept plans, not of the evaluated ones, and the report says so. Traced: the two
+    calls are two rounding paths, and at some pushes VIP's policy jumps under rounding
+    (:func:`sweep.trial.final_policy_means`); trials run since keep the evaluated batch."""
     if row["final_cost"] is None or not row["cost"]:
         return None
     return bool(abs(np.mean(row["cost"]) - row["final_cost"]) <= 1e-6 * abs(row["final_cost"]))

@@ -146,8 +146,24 @@ def final_policy_means(learner, plant, eval_contexts=None) -> dict | None:
     The 4-link plant's 16 push vectors (``plant.forces``): Figure 6 draws the learned
     strategies for several of them (``vip-sweep figure6``). Plants without fixed situations
     (Cannon, 2-link) keep the means the final curve point evaluated, so that
-    ``vip-sweep robustness`` can perturb the plans a trial learned. A trial keeps them in
-    its ``curve.json``; None if there is neither.
+    ``vip-sweep robustness`` and ``vip-sweep force-bands`` can re-simulate the plans a trial
+    learned. A trial keeps them in its ``curve.json``; None if there is neither.
+
+    The means come from one batched ``policies`` call, the call the evaluation makes
+    (:func:`vip.experiment.evaluate_policy_mean`), so at the evaluation situations they are
+    the evaluated plans bit for bit. Until 2026-12-21 they came from one ``policy`` call per
+    situation, and in 9 of 20 VIP-I (v) trials of Figure 5a the kept plans did not cost what
+    the curve recorded (up to 50 %). Traced: VIP's policy is not a continuous function of
+    its samples at every situation. On a VIP-I (v) window (Figure 5a's trial 18 seed, 4500
+    episodes), multiplying the costs by ``1 + 1e-15 * N(0, 1)`` moved one push's mean by up
+    to 0.27 (of the [0, 1] box) while every iteration's KL agreed to 6 digits: the
+    I-projection has near-equal optima there and rounding picks one (Section 3.2, the
+    mode-seeking projection). On a VIP-M (model) window (trial 10's seed) there are no jumps
+    but the same perturbation moved means by up to 5e-7: rounding amplified 1e8 (up to 107
+    tempering halvings in an iteration), enough for 0.3 % at a push on the edge of a fall.
+    The sequential and batched computations are two rounding paths, so they could differ.
+    Only where the batch fails (a singular covariance) are the situations computed one by
+    one, so that one failure keeps the others.
     """
     forces = getattr(getattr(plant, "local", plant), "forces", None)
     kind = "forces" if forces is not None else "evaluation"
@@ -156,6 +172,12 @@ def final_policy_means(learner, plant, eval_contexts=None) -> dict | None:
     if forces is None:
         return None
     forces = np.asarray(forces, dtype=float)
+    try:
+        means = np.clip(learner.policies(forces)[0], 0.0, 1.0).tolist()
+        return {"contexts": forces.tolist(), "means": means, "errors": {}, "kind": kind}
+    except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
+        log.warning("batched policies failed (%s: %s): one situation at a time",
+                    type(exc).__name__, exc)  # fmt: skip
     means, errors = [], {}
     for i, f in enumerate(forces):
         try:

@@ -9,6 +9,7 @@ session ends with a check that no descendant of pytest is left (:func:`no_leftov
 from __future__ import annotations
 
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -44,6 +45,12 @@ def no_leftover_processes():
         signal.signal(signal.SIGINT, signal.default_int_handler)
     ray_tmp = tempfile.mkdtemp(prefix="vipray-", dir="/tmp")
     os.environ["VIP_RAY_TMPDIR"] = ray_tmp
+    # Ray 2.61 clusters use token auth: `ray start` refuses to run without a token, and only
+    # `ray.init` makes one (in ~/.ray/auth_token). On a fresh machine the session's head
+    # (`ray_cluster`) came first and failed, with every test on it (2026-12-21). One token for
+    # the session, in the environment every Ray process and vip-sweep of the tests inherits.
+    if not (os.environ.get("RAY_AUTH_TOKEN") or os.environ.get("RAY_AUTH_TOKEN_PATH")):
+        os.environ["RAY_AUTH_TOKEN"] = secrets.token_hex(32)
     yield
     ray = sys.modules.get("ray")  # not imported by this session: nothing to shut down
     if ray is not None and ray.is_initialized():

@@ -462,9 +462,38 @@ def test_a_failed_policy_at_one_push_keeps_the_others(caplog):
                 raise np.linalg.LinAlgError("Matrix is not positive definite")
             return np.full(3, 0.5), np.eye(3)
 
+        def policies(self, contexts):  # a batch fails where any of its situations does
+            pairs = [self.policy(c) for c in contexts]
+            return np.array([m for m, _ in pairs]), np.array([c for _, c in pairs])
+
     out = final_policy_means(Learner(), FixedPushes())
     assert out["means"][1] is None and out["means"][0] == [0.5, 0.5, 0.5]
+    assert "batched policies failed (LinAlgError" in caplog.text
     assert "not positive definite" in out["errors"]["1"] and "situation 1 failed" in caplog.text
+
+
+def test_the_kept_plans_are_the_evaluated_plans_bit_for_bit():
+    """VIP's kept means are the batch the last evaluation simulated, not a second rounding
+    path (which, at a push where the I-projection has near-equal optima, can keep another
+    plan: 9 of 20 VIP-I (v) trials of Figure 5a did not cost what they recorded)."""
+    import plants
+    from sweep.trial import run_trial, trial_seeds
+
+    spec = {
+        "learner": "vip-i",
+        "hyper": {"n_act": 5, "P_z": 10, "N": 300},
+        "plant": "cannon",
+        "plant_options": {},
+        "episodes": 60,
+        "batch_size": 10,
+        "eval_every": 30,
+        "n_eval": 8,
+    }
+    result = run_trial(spec, trial_seeds(3, 1))
+    kept = result["policy_means"]
+    assert kept["errors"] == {} and len(kept["means"]) == 8
+    replay = plants.make("cannon").evaluate(np.asarray(kept["contexts"]), np.asarray(kept["means"]))
+    assert float(np.mean(replay.cost)) == result["curve"]["cost"][-1]
 
 
 def test_figures_1_and_2_go_through_the_store_into_the_report(store, tmp_path):
