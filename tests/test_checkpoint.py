@@ -175,31 +175,31 @@ def test_killed_driver_resumes_the_trial_from_its_checkpoint(ray_cluster, tmp_pa
         "trials": 1,
         "plant": {"name": "cannon"},
         "learner": {"name": "vip-i", "hyper": {"n_act": 5, "P_z": 10, "N": 300}},
-        "budget": {"episodes": 90, "checkpoint_every": 30},
-        "evaluation": {"every": 30, "n_eval": 5},
+        "budget": {"episodes": 60, "checkpoint_every": 20},
+        "evaluation": {"every": 20, "n_eval": 5},
     }
     path = tmp_path / "ckpt-kill.yaml"
     path.write_text(yaml.safe_dump(data))
     config = cfg.load(path)
-    assert config.checkpoint_every == 30
-    no_ckpt = {**data, "budget": {"episodes": 90}}
+    assert config.checkpoint_every == 20
+    no_ckpt = {**data, "budget": {"episodes": 60}}
     assert config.point_key(config.points[0]) == cfg.validate(no_ckpt).point_key(
         config.points[0]
     )  # the new key leaves the sweep point (and so resume) alone
 
     proc = start(path, tmp_path, ray_cluster.address)
     try:
-        wait_until(lambda: checkpointed_episode(tmp_path) >= 30, 120, "a checkpoint", proc)
+        wait_until(lambda: checkpointed_episode(tmp_path) >= 20, 120, "a checkpoint", proc)
     finally:
         proc.kill()  # SIGKILL: the driver writes nothing more
         proc.communicate(timeout=60)
     killed_at = checkpointed_episode(tmp_path)
-    assert count_finished(tmp_path) == 0 and 30 <= killed_at < 90
+    assert count_finished(tmp_path) == 0 and 20 <= killed_at < 60
     status = CliRunner().invoke(cli, ["status", "--store", str(tmp_path)])
     assert status.exit_code == 0, status.output
     lines = [x for x in status.output.splitlines() if x.startswith("  unfinished ")]
     assert len(lines) == 1 and lines[0].endswith(
-        f"#0: checkpoint at {killed_at} of 90 episodes (resumes there)"
+        f"#0: checkpoint at {killed_at} of 60 episodes (resumes there)"
     ), status.output  # what the next run resumes, before it is run
 
     proc = start(path, tmp_path, ray_cluster.address)
@@ -208,7 +208,7 @@ def test_killed_driver_resumes_the_trial_from_its_checkpoint(ray_cluster, tmp_pa
     (run,) = trial_runs(tmp_path, config.name)
     assert run.info.status == "FINISHED"
     resumed_at = int(run.data.tags["vip.resumed_at"])
-    print(f"checkpoint at {killed_at} when killed; resumed at {resumed_at} of 90")
+    print(f"checkpoint at {killed_at} when killed; resumed at {resumed_at} of 60")
     assert resumed_at >= killed_at  # the killed trial's work was not done again
     # its CPU is of the resumed process only, and the report's CPU column says so
     from sweep.report_data import StoreReader

@@ -22,7 +22,7 @@ from tests.conftest import VENV_BIN, MlflowServer, sweep_env
 
 
 def two_point_config(tmp_path, name, trials=3):
-    """2 points x 3 trials of VIP-I, a few seconds each: long enough to overlap."""
+    """2 points x 3 trials of VIP-I, about 3 s each (20 policies): long enough to overlap."""
     data = {
         "name": name,
         "seed": 5,
@@ -30,7 +30,7 @@ def two_point_config(tmp_path, name, trials=3):
         "plant": {"name": "cannon"},
         "learner": {"name": "vip-i", "hyper": {"n_act": 5, "P_z": 10, "N": 300}},
         "sweep": {"n_act": [3, 5]},
-        "budget": {"episodes": 40},
+        "budget": {"episodes": 40, "batch_size": 2},
         "evaluation": {"every": 20, "n_eval": 5},
         "metric": "distance",
     }

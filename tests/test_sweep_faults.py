@@ -19,15 +19,17 @@ from tests.conftest import VENV_BIN, sweep_env, trial_workers
 
 
 def slow_config(tmp_path, name, trials):
-    """VIP-I trials of a few seconds each: long enough to be killed in the middle."""
+    """VIP-I trials of a few seconds each (about 6 s: 45 policies, one an episode): long
+    enough to be killed in the middle. They were 90 episodes (14 s) until 2026-12-21; the
+    kill tests were the suite's slowest."""
     data = {
         "name": name,
         "seed": 11,
         "trials": trials,
         "plant": {"name": "cannon"},
         "learner": {"name": "vip-i", "hyper": {"n_act": 5, "P_z": 10, "N": 300}},
-        "budget": {"episodes": 90},
-        "evaluation": {"every": 30, "n_eval": 5},
+        "budget": {"episodes": 45},
+        "evaluation": {"every": 15, "n_eval": 5},
         "metric": "distance",
     }
     path = tmp_path / f"{name}.yaml"
