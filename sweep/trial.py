@@ -155,10 +155,10 @@ def final_policy_means(learner, plant, eval_contexts=None) -> dict | None:
     situation, and in 9 of 20 VIP-I (v) trials of Figure 5a the kept plans did not cost what
     the curve recorded (up to 50 %). Traced: VIP's policy is not a continuous function of
     its samples at every situation. On a VIP-I (v) window (Figure 5a's trial 18 seed, 4500
-    episodes), multiplying the costs by ``1 + 1e-15 * N(0, 1)`` moved one push's mean by up
-    to 0.27 (of the [0, 1] box) while every iteration's KL agreed to 6 digits: the
-    I-projection has near-equal optima there and rounding picks one (Section 3.2, the
-    mode-seeking projection). On a VIP-M (model) window (trial 10's seed) there are no jumps
+    episodes), multiplying the costs by ``1 + 1e-15 * N(0, 1)`` moved one push's mean by
+    0.27 (of the [0, 1] box) in 3 of 5 draws, the same 0.2718 each time, while the final KL
+    agreed to 7 digits: two optima of the same KL, and rounding picks one (the I-projection
+    is mode-seeking, Section 3.2). On a VIP-M (model) window (trial 10's seed) there are no jumps
     but the same perturbation moved means by up to 5e-7: rounding amplified 1e8 (up to 107
     tempering halvings in an iteration), enough for 0.3 % at a push on the edge of a fall.
     The sequential and batched computations are two rounding paths, so they could differ.
