@@ -228,8 +228,8 @@ def compare_bands(lines: dict, single: dict, n_boot: int = N_BOOT, seed: int = 0
     single_rows = _single_rows(points, single_trials)
     out_single = {"trials": single_trials}
     for name, stat in (("mean", np.mean), ("median", np.median)):
-        out_single[name], out_single["pushes"] = band_means(single_rows, bands, stat)
-        out_single[name] = out_single[name].tolist()
+        per_band, out_single["pushes"] = band_means(single_rows, bands, stat)
+        out_single[name] = {"bands": per_band.tolist()}  # as a line's, without the margins
     if all(r["success"] for r in single_rows):
         out_single["success"] = band_means(single_rows, bands, np.mean, "success")[0].tolist()
     out_single["final_costs"] = [

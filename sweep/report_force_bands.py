@@ -25,8 +25,7 @@ def _pct(x: float) -> str:
 
 def _band_cell(stats: dict, i: int) -> str:
     up = stats.get("success")
-    mean = stats["mean"]
-    text = num(mean["bands"][i] if isinstance(mean, dict) else mean[i])
+    text = num(stats["mean"]["bands"][i])
     return text + ("" if not up else f" ({num(up[i])})") + f", n {stats['pushes'][i]}"
 
 

@@ -67,6 +67,8 @@ def test_compare_bands_cuts_the_bands_to_the_lines_range_and_counts_complete_tri
     assert out["single"]["trials"] == [0]  # trial 1 is missing at f=3
     # the single line's push at 3.8 is beyond the lines' range: its second band is empty
     assert out["single"]["pushes"] == [1, 0]
+    mean = out["single"]["mean"]["bands"]  # shaped as a line's: {"bands": [...]}
+    assert mean[0] == 2.0 and np.isnan(mean[1])
     stats = out["lines"]["ctx"]
     assert stats["pushes"] == [2, 2]  # the push at 0.2 is below the first band
     assert stats["mean"]["bands"] == [1.5, 4.0] and stats["success"] == [1.0, 0.5]
