@@ -22,6 +22,10 @@ wherever the repository is cloned.
   indexes): a 4-link point logs 101 steps of 12 series. Decision: opt-in, since it is
   lossy for the UI; ``results/README.md`` uses ``K = 26`` (every 4th step of a 4-link
   point, every 2nd of a 2-link one, all 21 of a Cannon one).
+- ``slim`` also rewrites each trial's ``curve.json`` without the indentation MLflow's
+  ``log_dict`` gives it (:func:`compact_json`): the same JSON, read back equal (Python's
+  float ``repr`` round-trips), a third of the bytes less (measured on the shipped store at
+  the end of 2026-12-21: 9.4 MiB of 1223 files to 6.0 MiB).
 - ``relocate(store)``: MLflow records absolute artifact URIs; this rewrites the ones of
   runs and experiments to ``store/mlruns`` where the store is now, so that a later
   ``vip-sweep run --store`` extends the moved store in place (``report`` does not need it:
@@ -63,6 +67,19 @@ def repack_png(path: Path) -> int:
     saved = path.stat().st_size - buffer.tell()
     if saved > 0:
         path.write_bytes(buffer.getvalue())
+    return max(saved, 0)
+
+
+def compact_json(path: Path) -> int:
+    """Rewrite the JSON file ``path`` without whitespace if that is smaller (the parsed
+    value unchanged); returns the bytes saved."""
+    import json
+
+    text = path.read_text()
+    compact = json.dumps(json.loads(text), separators=(",", ":"))
+    saved = len(text.encode()) - len(compact.encode())
+    if saved > 0:
+        path.write_text(compact)
     return max(saved, 0)
 
 
@@ -180,10 +197,12 @@ def slim(src, dst, max_steps: int | None = None) -> dict:
     con.close()
     relocate(dst)
     repacked = sum(repack_png(p) for p in sorted((dst / "mlruns").rglob("learning_curve.png")))
+    compacted = sum(compact_json(p) for p in sorted((dst / "mlruns").rglob("curve.json")))
     return {
         "rows_deleted": deleted,
         "artifact_dirs_dropped": dropped,
         "png_bytes_saved": repacked,
+        "json_bytes_saved": compacted,
         "before": (src / "mlflow.db").stat().st_size + _size(src / "mlruns"),
         "after": (dst / "mlflow.db").stat().st_size + _size(dst / "mlruns"),
     }

@@ -356,6 +356,13 @@ def test_a_slim_copy_renders_the_same_report_and_points_at_itself(store, tmp_pat
     assert reader.client.get_metric_history(runs[0].info.run_id, "cost") == []  # dropped ...
     assert "final_cost" in runs[0].data.metrics  # ... but the final values stay
     assert render(tmp_path / "results", tmp_path / "b", smoke=True).read_text() == before
+    # the trials' curve.json without MLflow's indentation: smaller, and the same JSON
+    curves = sorted((tmp_path / "results").glob("mlruns/*/*/artifacts/curve.json"))
+    assert curves and sizes["json_bytes_saved"] > 0
+    for path in curves:
+        original = source / path.relative_to(tmp_path / "results")
+        assert path.stat().st_size < original.stat().st_size
+        assert json.loads(path.read_text()) == json.loads(original.read_text())
     # the points' curves are palette images now, a third of the size, and the same picture
     pngs = sorted((tmp_path / "results").glob("mlruns/*/*/artifacts/learning_curve.png"))
     assert pngs
