@@ -47,10 +47,9 @@ def _disagreements(summary: dict) -> str:
         )
         + ": there the plans kept by one policy call per push (after the run) are not the "
         "ones the batched evaluation of the last curve point played, so those lines' bands "
-        "are of the kept plans. Traced (2026-12-21): at some pushes VIP's policy jumps under "
-        "rounding (a 1e-15 change of the costs moved a mean by 0.27 of the box), and the two "
-        "calls are two rounding paths; trials run since keep the evaluated batch itself "
-        "(`sweep.trial.final_policy_means`)"
+        "are of the kept plans. The two calls are two rounding paths, and at some pushes "
+        "VIP's policy jumps under rounding (traced 2026-12-21, see "
+        "`sweep.trial.final_policy_means`); trials run since keep the evaluated batch itself"
     )
 
 
