@@ -1,7 +1,7 @@
 name: fig5a-two-link-multi-force
 description: Figure 5a - 2-link multi-force, I- vs M-projection vs VIP-single.
 seed: 0
-trials: 7
+trials: 8
 plant:
   name: two_link
   options:
