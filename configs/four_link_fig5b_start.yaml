@@ -50,6 +50,11 @@
 # learner, push, start, budget and seeds; 30 copies of one push a batch there): under one
 # code version their final costs agree to 13-15 significant digits, not bitwise: the
 # evaluation differs (16 copies of the push in one batched call, against one; README).
+# "1 direction 60000 episodes", "1 direction no noise 60000 episodes" (ours, a diagnostic
+# of the budget): the two "1 direction" lines with Figure 5b's whole 60,000 episodes on the
+# one direction, 16 times a direction's share of Figure 5b. Each differs from its 15,000-
+# episode line in the budget alone. If one direction is not learned even so, more episodes
+# for the 16 (240,000, four times the paper's) are unlikely to reach 90 % of them.
 # "20 N s" and "15 N s" (ours, a diagnostic of the push size): the N 3000 line with
 # force_norm 20 or 15 (the +-2.5 N s noise kept), where the stiff start plan alone holds
 # 0 of the 16 nominal pushes at either (tests/test_four_link.py). On our robot 25 N s needs the
@@ -143,6 +148,16 @@ variants:
     hyper: {init_action_var: 0.002}
     plant: {options: {n_forces: 1, renormalise: true}}
     sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}
+  VIP-I sigma2 0.002 one policy a batch 1 direction 60000 episodes:
+    projection: I
+    hyper: {init_action_var: 0.002}
+    plant: {options: {n_forces: 1}}
+    sweep: {budget.situations_per_batch: [1]}
+  VIP-I sigma2 0.002 one policy a batch 1 direction no noise 60000 episodes:
+    projection: I
+    hyper: {init_action_var: 0.002}
+    plant: {options: {n_forces: 1, force_noise: 0.0}}
+    sweep: {budget.situations_per_batch: [1]}
   VIP-I sigma2 0.002 one policy a batch N 3000 20 N s:
     projection: I
     hyper: {init_action_var: 0.002, N: 3000}

@@ -98,11 +98,8 @@ def entries(ctx: Context) -> list[Entry]:
     out = []
     for variant, points in exp.by_variant().items():
         p0 = points[0]
-        # a store logs only the options a config sets; the plant's defaults are Figure 5b's
-        defaults = plants.defaults(p0.param("plant"))
-        logged = {k[len("plant.") :]: v for k, v in p0.params.items() if k.startswith("plant.")}
-        options = {k: _number({**defaults, **logged}.get(k)) for k in WANTED}
-        noise = float(defaults["force_noise"])  # Figure 5b's +-2.5 N s
+        options = plant_options(p0)
+        noise = float(plants.defaults(p0.param("plant"))["force_noise"])  # Figure 5b's +-2.5 N s
         cost = line(variant, points, "cost")
         rows = counts.get(p0.label)
         figure_5b_task = options["n_forces"] == N_DIRECTIONS and options["force_noise"] == noise
@@ -121,6 +118,15 @@ def entries(ctx: Context) -> list[Entry]:
             )
         )
     return out
+
+
+def plant_options(point) -> dict[str, float]:
+    """A sweep point's push options (``WANTED``) as numbers: as logged where its config sets
+    them, else the plant's defaults (a store logs only the options a config sets; the
+    defaults are Figure 5b's)."""
+    defaults = plants.defaults(point.param("plant"))
+    logged = {k[len("plant.") :]: v for k, v in point.params.items() if k.startswith("plant.")}
+    return {k: _number({**defaults, **logged}.get(k)) for k in WANTED}
 
 
 def _number(value) -> float:

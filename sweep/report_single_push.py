@@ -19,6 +19,8 @@ import numpy as np
 
 from sweep import report_plots as plots
 from sweep import report_stats
+from sweep.report_context import plant_options
+from sweep.report_directions import N_DIRECTIONS
 from sweep.report_lines import Context, line, n_trials, num, row, table, unfinished_text, yes
 from sweep.report_robots import TARGET, counted_fraction, counts_table, cpu_text, exact_counts
 
@@ -222,7 +224,9 @@ START_NOTE = (
     "direction alone with Figure 5b's noise, for 15,000 episodes (one direction's share of "
     '"4 directions"; its count is of 1); "1 direction renormalised" (ours): the same with '
     "the plant's `renormalise: true` (the noise turns the push, |F| stays 25 N s); \"1 "
-    'direction no noise" (ours): "1 direction" with `force_noise: 0`, the one nominal push. '
+    'direction no noise" (ours): "1 direction" with `force_noise: 0`, the one nominal push; '
+    '"... 60000 episodes" (ours): the same two lines with Figure 5b\'s whole 60,000 episodes '
+    "on the one direction. "
     '"20 N s", "15 N s" (ours): "N 3000" at `force_norm` 20 or 15 (the +-2.5 N s noise '
     "kept), where the stiff start plan alone holds none of the 16 nominal pushes; their "
     'counts are at their own push size; "20 N s no noise" (ours): "20 N s" with '
@@ -246,6 +250,7 @@ def figure_5b_start(ctx: Context) -> str:
     base = ctx.exp("5b")
     base_variants = {} if base is None else base.by_variant()
     curves, costs, rows, finals, start_lines, cost_lines = [], [], [], [], [], {}
+    sixteen = []  # per start line: does it push in Figure 5b's 16 directions?
     for variant, points in exp.by_variant().items():
         s = line(f"{variant}, stiff start", points, "success")
         c = line(f"{variant}, stiff start", points, "cost")
@@ -256,6 +261,7 @@ def figure_5b_start(ctx: Context) -> str:
         rows.append([s.name, s.final_text, c.final_text, s.trials_text, s.budget, cpu_text(points)])
         finals.append(f"{variant} {s.final_text}")
         start_lines.append(s)
+        sixteen.append(plant_options(points[0])["n_forces"] == N_DIRECTIONS)
         cost_lines[variant] = c
         old = base_variants.get(variant)
         s0 = None if old is None else line(f"{variant}, default start", old, "success")
@@ -273,11 +279,7 @@ def figure_5b_start(ctx: Context) -> str:
               {"ylabel": "cost", "log": True, "lines": costs}]  # fmt: skip
     path, rel = ctx.png("figure5b_start")
     plots.save(plots.curves_figure(panels, "Figure 5b from the stiff upright start"), path)
-    # the summary names the best lines only; the section's table has them all
-    best = sorted(range(len(start_lines)), key=lambda i: -start_lines[i].final[0])[:SUMMARY_LINES]
-    ours = "balanced at the end"
-    if len(best) < len(start_lines):
-        ours += f" (the best {len(best)} of {len(start_lines)} lines)"
+    best, ours = summary_lines([s.final[0] for s in start_lines], sixteen)
     ours += ": " + "; ".join(finals[i] for i in best)
     counts = exact_counts(ctx, "5b-start")
     top = [start_lines[i] for i in best]
@@ -290,6 +292,7 @@ def figure_5b_start(ctx: Context) -> str:
     text += unfinished_text(exp, ctx.config("5b-start"))
     text += noise_text(cost_lines)
     text += ramp_text(cost_lines)
+    text += budget_text(cost_lines)
     if not counts:
         smoke = " --smoke" if ctx.smoke else ""
         return text + (
@@ -300,20 +303,37 @@ def figure_5b_start(ctx: Context) -> str:
 
 
 NO_NOISE = " no noise"
+BUDGET = " 60000 episodes"  # Figure 5b's whole budget on one direction (the same config)
 RAMP = " ramp 15-25 N s"  # the push-size ramp's lines (configs/four_link_fig5b_start.yaml)
 
 
-def twin_text(cost_lines: dict, suffix: str, twin_suffixes=("",), **how_sure) -> str:
-    """Each line named "... <suffix>" against its twin, the same name with ``suffix``
-    replaced by the first of ``twin_suffixes`` that names a line, on their trials' final
+def summary_lines(balanced: list[float], sixteen: list[bool]) -> tuple[list[int], str]:
+    """The summary row's lines: the indices of the ``SUMMARY_LINES`` lines with the highest
+    final balanced fraction among those over Figure 5b's 16 directions (``sixteen``; all
+    lines where none is), and the start of the row's text. A line of 1 or 4 directions
+    balancing all of its own poses another task, so it does not stand for Figure 5b there;
+    the section's table has every line."""
+    full = [i for i, s in enumerate(sixteen) if s] or list(range(len(balanced)))
+    best = sorted(full, key=lambda i: -balanced[i])[:SUMMARY_LINES]
+    text = "balanced at the end"
+    if len(best) < len(balanced):
+        of = f"{len(full)} lines over the 16 directions" if len(full) < len(balanced) else ""
+        text += f" (the best {len(best)} of {of or f'{len(balanced)} lines'})"
+    return best, text
+
+
+def twin_text(cost_lines: dict, marker: str, twin_markers=("",), **how_sure) -> str:
+    """Each line whose name holds ``marker`` against its twin, the same name with the
+    marker's first occurrence replaced by the first of ``twin_markers`` that names a line
+    (so "A no noise 60000 episodes" pairs with "A 60000 episodes"), on their trials' final
     costs (``sweep.report_stats.how_sure_text``, given ``how_sure``); empty where no line
     has a twin."""
     pairs = []
     for variant, c in cost_lines.items():
-        if not variant.endswith(suffix):
+        if marker not in variant:
             continue
-        base = variant.removesuffix(suffix)
-        twin = next((base + t for t in twin_suffixes if base + t in cost_lines), None)
+        twins = (variant.replace(marker, t, 1) for t in twin_markers)
+        twin = next((t for t in twins if t in cost_lines), None)
         if twin is not None:
             pairs.append((twin, c, cost_lines[twin]))
     return "\n\n" + report_stats.how_sure_text(pairs, **how_sure) if pairs else ""
@@ -328,6 +348,18 @@ def noise_text(cost_lines: dict) -> str:
         "so with the noise for the one and without it for the other",
         first="no noise",
         second="noise",
+    )
+
+
+def budget_text(cost_lines: dict) -> str:
+    """Each "... 60000 episodes" line against the same line at its own, smaller budget (the
+    "1 direction" lines: 15,000 episodes), on the final costs."""
+    return twin_text(
+        cost_lines,
+        BUDGET,
+        note="; the two lines differ in the budget alone",
+        first="60,000 episodes",
+        second="15,000",
     )
 
 

@@ -87,6 +87,30 @@ def test_the_5b_start_noise_check_pairs_each_no_noise_line_with_its_noisy_twin()
     sure = compare([1.0, 2.0, 3.0], [9.0, 10.0, 11.0])
     assert f"| {sure.p:.2g} |" in rows[0] and "| p (no noise lower) |" in text
     assert noise_text({"B no noise": lines["B no noise"]}) == ""
+    # the marker may sit inside the name: the 60,000-episode lines pair with each other
+    lines = {
+        "E 60000 episodes": _line("E 60000 episodes", [9.0, 10.0]),
+        "E no noise 60000 episodes": _line("E no noise 60000 episodes", [1.0, 2.0]),
+        "E no noise": _line("E no noise", [3.0, 4.0]),  # no "E": not compared
+    }
+    rows = [r for r in noise_text(lines).splitlines() if r.startswith("| E")]
+    assert len(rows) == 1 and rows[0].startswith("| E 60000 episodes | `E no noise 60000")
+
+
+def test_the_5b_start_budget_check_pairs_each_60000_episode_line_with_its_shorter_twin():
+    from sweep.report_single_push import budget_text
+
+    lines = {
+        "F 1 direction": _line("F 1 direction", [9.0, 10.0, 11.0]),
+        "F 1 direction 60000 episodes": _line("F 1 direction 60000 episodes", [1.0, 2.0, 3.0]),
+        "G 60000 episodes": _line("G 60000 episodes", [1.0, 2.0]),  # no twin: not compared
+    }
+    text = budget_text(lines)
+    rows = [r for r in text.splitlines() if r.startswith("| F") or r.startswith("| G")]
+    assert len(rows) == 1 and rows[0].startswith("| F 1 direction | `F 1 direction 60000")
+    sure = compare([1.0, 2.0, 3.0], [9.0, 10.0, 11.0])
+    assert f"| {sure.p:.2g} |" in rows[0] and "60,000 episodes against 15,000" in text
+    assert budget_text({"G 60000 episodes": lines["G 60000 episodes"]}) == ""
 
 
 def test_the_5b_start_ramp_check_pairs_each_ramp_line_with_its_unramped_twin():
@@ -105,3 +129,18 @@ def test_the_5b_start_ramp_check_pairs_each_ramp_line_with_its_unramped_twin():
     sure = compare([1.0, 2.0, 3.0], [9.0, 10.0, 11.0])
     assert f"| {sure.p:.2g} |" in rows[0] and "ramp against no ramp" in text
     assert ramp_text({"D ramp 15-25 N s": lines["D ramp 15-25 N s"]}) == ""
+
+
+def test_the_5b_start_summary_ranks_only_the_lines_over_the_16_directions():
+    from sweep.report_single_push import SUMMARY_LINES, summary_lines
+
+    # a line of one direction balancing its one push (1.0) does not stand for Figure 5b
+    balanced = [1.0, 0.94, 0.5, 0.94, 0.2, 1.0]
+    sixteen = [False, True, True, True, True, True]
+    best, text = summary_lines(balanced, sixteen)
+    assert SUMMARY_LINES == 3 and best == [5, 1, 3]
+    assert text == "balanced at the end (the best 3 of 5 lines over the 16 directions)"
+    best, text = summary_lines(balanced, [True] * 6)  # all over the 16: ranked together
+    assert best == [0, 5, 1] and text == "balanced at the end (the best 3 of 6 lines)"
+    best, text = summary_lines([0.5, 0.2], [False, False])  # none over the 16: all of them
+    assert best == [0, 1] and text == "balanced at the end"
