@@ -73,20 +73,23 @@ def test_the_cannon_2x2_compares_the_defaults_and_each_column():
     assert f"| {100 * sure.margin:.1f} % |" in row and f"| {sure.p:.2g} |" in row
 
 
+def _one_pair(text_fn, twin: str, name: str, orphan: str, header: str) -> None:
+    """``text_fn`` compares the line ``name`` (lower costs) with its ``twin`` and leaves
+    ``orphan``, which has no twin, out."""
+    costs = {twin: [9.0, 10.0, 11.0], name: [1.0, 2.0, 3.0], orphan: [1.0, 2.0]}
+    lines = {k: _line(k, v) for k, v in costs.items()}
+    text = text_fn(lines)
+    rows = [r for r in text.splitlines() if r.startswith(("| " + twin[0], "| " + orphan[0]))]
+    assert len(rows) == 1 and rows[0].startswith(f"| {twin} | `{name}`")
+    sure = compare(costs[name], costs[twin])
+    assert f"| {sure.p:.2g} |" in rows[0] and header in text
+    assert text_fn({orphan: lines[orphan]}) == ""
+
+
 def test_the_5b_start_noise_check_pairs_each_no_noise_line_with_its_noisy_twin():
     from sweep.report_single_push import noise_text
 
-    lines = {
-        "A 20 N s": _line("A 20 N s", [9.0, 10.0, 11.0]),
-        "A 20 N s no noise": _line("A 20 N s no noise", [1.0, 2.0, 3.0]),
-        "B no noise": _line("B no noise", [1.0, 2.0]),  # no noisy twin: not compared
-    }
-    text = noise_text(lines)
-    rows = [r for r in text.splitlines() if r.startswith("| A") or r.startswith("| B")]
-    assert len(rows) == 1 and rows[0].startswith("| A 20 N s | `A 20 N s no noise`")
-    sure = compare([1.0, 2.0, 3.0], [9.0, 10.0, 11.0])
-    assert f"| {sure.p:.2g} |" in rows[0] and "| p (no noise lower) |" in text
-    assert noise_text({"B no noise": lines["B no noise"]}) == ""
+    _one_pair(noise_text, "A 20 N s", "A 20 N s no noise", "B no noise", "| p (no noise lower) |")
     # the marker may sit inside the name: the 60,000-episode lines pair with each other
     lines = {
         "E 60000 episodes": _line("E 60000 episodes", [9.0, 10.0]),
@@ -100,17 +103,8 @@ def test_the_5b_start_noise_check_pairs_each_no_noise_line_with_its_noisy_twin()
 def test_the_5b_start_budget_check_pairs_each_60000_episode_line_with_its_shorter_twin():
     from sweep.report_single_push import budget_text
 
-    lines = {
-        "F 1 direction": _line("F 1 direction", [9.0, 10.0, 11.0]),
-        "F 1 direction 60000 episodes": _line("F 1 direction 60000 episodes", [1.0, 2.0, 3.0]),
-        "G 60000 episodes": _line("G 60000 episodes", [1.0, 2.0]),  # no twin: not compared
-    }
-    text = budget_text(lines)
-    rows = [r for r in text.splitlines() if r.startswith("| F") or r.startswith("| G")]
-    assert len(rows) == 1 and rows[0].startswith("| F 1 direction | `F 1 direction 60000")
-    sure = compare([1.0, 2.0, 3.0], [9.0, 10.0, 11.0])
-    assert f"| {sure.p:.2g} |" in rows[0] and "60,000 episodes against 15,000" in text
-    assert budget_text({"G 60000 episodes": lines["G 60000 episodes"]}) == ""
+    twin, name = "F 1 direction", "F 1 direction 60000 episodes"
+    _one_pair(budget_text, twin, name, "G 60000 episodes", "60,000 episodes against 15,000")
 
 
 def test_the_5b_start_ramp_check_pairs_each_ramp_line_with_its_unramped_twin():
