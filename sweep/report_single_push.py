@@ -317,8 +317,10 @@ def summary_lines(balanced: list[float], sixteen: list[bool]) -> tuple[list[int]
     best = sorted(full, key=lambda i: -balanced[i])[:SUMMARY_LINES]
     text = "balanced at the end"
     if len(best) < len(balanced):
-        of = f"{len(full)} lines over the 16 directions" if len(full) < len(balanced) else ""
-        text += f" (the best {len(best)} of {of or f'{len(balanced)} lines'})"
+        pool = f"{len(balanced)} lines"
+        if len(full) < len(balanced):
+            pool = f"{len(full)} lines over the 16 directions"
+        text += f" (the best {len(best)} of {pool})"
     return best, text
 
 
@@ -357,7 +359,8 @@ def budget_text(cost_lines: dict) -> str:
     return twin_text(
         cost_lines,
         BUDGET,
-        note="; the two lines differ in the budget alone",
+        note="; in their configs the two lines differ in the budget alone, but their trials "
+        "may have run on different machines (`results/README.md`)",
         first="60,000 episodes",
         second="15,000",
     )
