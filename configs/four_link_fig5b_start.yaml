@@ -87,6 +87,14 @@
 # slightly smaller pushes: can the context carry what was learned at 15 N s to 25 N s?
 # It differs from "N 3000" in the ramp alone; "CMA-ES sigma0 0.0447 ramp 15-25 N s" is the
 # one-plan baseline with the same ramp (differs from "CMA-ES sigma0 0.0447 25 N s" in it).
+# "torque x1.25" (ours, a diagnostic of the robot, not of VIP): the N 3000 line, and the
+# one-plan CMA-ES baseline at 25 N s, on a robot whose torque limits are 1.25 times ours
+# (plant option torque_scale, plants.push_recovery.plant.scaled_torques): for the ankle a
+# foot 25 % longer (the centre of pressure up to 0.1625 m in front of the ankle, 0.0625 m
+# behind), elsewhere 25 % stronger muscles. On it the saturated LQR holds 5 of the 16
+# nominal pushes (ours: 1) and the stiff start plan 0 (ours: 0), so most pushes still need
+# a strategy. Does VIP balance the 16 at 25 N s when the robot's limits leave it a margin?
+# Each differs from its line on our robot in torque_scale alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -218,3 +226,12 @@ variants:
   C-CMA-ES 15 N s:
     learner: ccmaes
     plant: {options: {force_norm: 15.0}}
+  VIP-I sigma2 0.002 one policy a batch N 3000 torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1]}
+  CMA-ES sigma0 0.0447 25 N s torque x1.25:
+    learner: cmaes
+    hyper: {sigma0: 0.0447, popsize: 30, report: mean}
+    plant: {options: {torque_scale: 1.25}}

@@ -50,4 +50,21 @@ def defaults(name: str) -> dict:
     return {p.name: p.default for p in params if p.default is not inspect.Parameter.empty}
 
 
-__all__ = ["EvaluationResult", "check_batch", "defaults", "make", "names", "plant_class"]
+def keyed_options(name: str, options: dict) -> dict:
+    """The defaults with ``options`` over them, less the options the plant class declares
+    ``added_later`` that are unset (None): what a sweep point's key holds of its plant
+    (unset, such an option does what the code did before it, so older keys stay valid)."""
+    later = getattr(plant_class(name), "added_later", ())
+    full = {**defaults(name), **options}
+    return {k: v for k, v in full.items() if not (k in later and v is None)}
+
+
+__all__ = [
+    "EvaluationResult",
+    "check_batch",
+    "defaults",
+    "keyed_options",
+    "make",
+    "names",
+    "plant_class",
+]

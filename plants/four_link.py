@@ -21,6 +21,10 @@ Contexts: ``n_forces = 16`` fixed directions (drawn once with ``force_seed``) as
     ``force_norm``, so that the noise turns the direction and every push is 25 N s.
     Decision: off by default (every stored result); with it off, ``|F|`` of a noisy push
     ranges over about 20-30 N s, and the pushes above 25 N s are the hardest on this robot.
+Torque limits: the model's, or scaled by the option ``torque_scale`` (ours, a diagnostic
+    of the robot; :func:`plants.push_recovery.plant.scaled_torques`). At 1.25 times the
+    limits the saturated LQR holds 5 of the 16 default directions at 25 N s (ours: 1), at
+    twice them all 16 (tested).
 Movement plan: 6 via-points and an onset delay -> 39 parameters (the paper's count; see
     :mod:`plants.push_recovery`).
 Time step: 5 ms (the 2-link robot's 10 ms would need gains too low for the light shank:
@@ -89,6 +93,7 @@ class FourLinkPushRecovery(PushRecoveryPlant):
         start_kp: float | None = None,
         start_kd: float | None = None,
         renormalise: bool = False,
+        torque_scale: float | list[float] | None = None,
     ):
         name = type(self).__name__
         if n_forces is not None and not (isinstance(n_forces, int) and n_forces >= 1):
@@ -102,7 +107,13 @@ class FourLinkPushRecovery(PushRecoveryPlant):
             raise ValueError(
                 f"{name} option renormalise must be true or false, got {renormalise!r}"
             )
-        super().__init__(dt=dt, effort_dt=effort_dt, start_kp=start_kp, start_kd=start_kd)
+        super().__init__(
+            dt=dt,
+            effort_dt=effort_dt,
+            start_kp=start_kp,
+            start_kd=start_kd,
+            torque_scale=torque_scale,
+        )
         self.renormalise = renormalise
         self.n_forces, self.force_seed = n_forces, int(force_seed)
         self.force_norm, self.force_noise = float(force_norm), float(force_noise)

@@ -64,6 +64,7 @@ class TwoLinkPushRecovery(PushRecoveryPlant):
         effort_dt: float = 0.1,
         start_kp: float | None = None,
         start_kd: float | None = None,
+        torque_scale: float | list[float] | None = None,
     ):
         lo, hi = _pair("force_range", force_range)
         if not lo <= hi:
@@ -79,7 +80,13 @@ class TwoLinkPushRecovery(PushRecoveryPlant):
             raise ValueError(
                 f"TwoLinkPushRecovery option force must be a number or None, got {force!r}"
             )
-        super().__init__(dt=dt, effort_dt=effort_dt, start_kp=start_kp, start_kd=start_kd)
+        super().__init__(
+            dt=dt,
+            effort_dt=effort_dt,
+            start_kp=start_kp,
+            start_kd=start_kd,
+            torque_scale=torque_scale,
+        )
         self.force = None if force is None else float(force)
         self.force_noise = (nlo, nhi)
         self.force_range = (lo, hi)

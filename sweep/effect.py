@@ -28,7 +28,7 @@ def _signature(point: Point) -> str:
             "learner": point.learner,
             "hyper": vip.effective_hyper(point.learner, point.hyper, point.episodes),
             "plant": point.plant,
-            "plant_options": {**plants.defaults(point.plant), **point.plant_options},
+            "plant_options": plants.keyed_options(point.plant, point.plant_options),
             "budget": budget,
             "evaluation": [point.eval_every, point.n_eval],
         }

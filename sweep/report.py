@@ -28,6 +28,7 @@ from sweep import report_robustness as robust
 from sweep import report_single_push as single
 from sweep import report_sweeps as sweeps
 from sweep import report_tables as tables
+from sweep import report_torque_scale as torque
 from sweep.report_data import StoreReader
 from sweep.report_lines import Context
 
@@ -62,6 +63,7 @@ def render(
         single.figure_5b_start(ctx),
         directions.directions_section(ctx, feasibility_dir),
         context.context_section(ctx),
+        torque.robot_section(ctx),
         sweeps.sweep_heatmaps(ctx),
         sweeps.two_link_sweep(ctx),
         cannon.line_search(ctx),

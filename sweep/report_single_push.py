@@ -23,6 +23,7 @@ from sweep.report_context import plant_options
 from sweep.report_directions import N_DIRECTIONS
 from sweep.report_lines import Context, line, n_trials, num, row, table, unfinished_text, yes
 from sweep.report_robots import TARGET, counted_fraction, counts_table, cpu_text, exact_counts
+from sweep.report_torque_scale import other_robot_labels, torque_scale
 
 
 def _rows(exp) -> list[list[str]]:
@@ -250,7 +251,7 @@ def figure_5b_start(ctx: Context) -> str:
     base = ctx.exp("5b")
     base_variants = {} if base is None else base.by_variant()
     curves, costs, rows, finals, start_lines, cost_lines = [], [], [], [], [], {}
-    sixteen = []  # per start line: does it push in Figure 5b's 16 directions?
+    sixteen = []  # per start line: Figure 5b's 16 directions, on our robot?
     for variant, points in exp.by_variant().items():
         s = line(f"{variant}, stiff start", points, "success")
         c = line(f"{variant}, stiff start", points, "cost")
@@ -261,7 +262,8 @@ def figure_5b_start(ctx: Context) -> str:
         rows.append([s.name, s.final_text, c.final_text, s.trials_text, s.budget, cpu_text(points)])
         finals.append(f"{variant} {s.final_text}")
         start_lines.append(s)
-        sixteen.append(plant_options(points[0])["n_forces"] == N_DIRECTIONS)
+        n_forces = plant_options(points[0])["n_forces"]
+        sixteen.append(n_forces == N_DIRECTIONS and torque_scale(points[0]) is None)
         cost_lines[variant] = c
         old = base_variants.get(variant)
         s0 = None if old is None else line(f"{variant}, default start", old, "success")
@@ -283,7 +285,9 @@ def figure_5b_start(ctx: Context) -> str:
     ours += ": " + "; ".join(finals[i] for i in best)
     counts = exact_counts(ctx, "5b-start")
     top = [start_lines[i] for i in best]
-    row(ctx, "5b (start)", "(not in the paper)", ours, best_count_check(counts), top)
+    other = other_robot_labels(exp)  # their own section (sweep.report_torque_scale)
+    ours_counts = {k: v for k, v in counts.items() if k not in other}
+    row(ctx, "5b (start)", "(not in the paper)", ours, best_count_check(ours_counts), top)
     header = ["line", "balanced at the end", "final cost", "trials", "budget", "CPU/trial"]
     text = (
         f"## Figure 5b from the stiff upright start (ours, `{ctx.config('5b-start')}`)\n\n"
@@ -309,10 +313,11 @@ RAMP = " ramp 15-25 N s"  # the push-size ramp's lines (configs/four_link_fig5b_
 
 def summary_lines(balanced: list[float], sixteen: list[bool]) -> tuple[list[int], str]:
     """The summary row's lines: the indices of the ``SUMMARY_LINES`` lines with the highest
-    final balanced fraction among those over Figure 5b's 16 directions (``sixteen``; all
-    lines where none is), and the start of the row's text. A line of 1 or 4 directions
-    balancing all of its own poses another task, so it does not stand for Figure 5b there;
-    the section's table has every line."""
+    final balanced fraction among those over Figure 5b's 16 directions on our robot
+    (``sixteen``; all lines where none is), and the start of the row's text. A line of 1 or
+    4 directions balancing all of its own, or one on a robot with larger torque limits,
+    poses another task, so it does not stand for Figure 5b there; the section's table has
+    every line."""
     full = [i for i, s in enumerate(sixteen) if s] or list(range(len(balanced)))
     best = sorted(full, key=lambda i: -balanced[i])[:SUMMARY_LINES]
     text = "balanced at the end"

@@ -111,7 +111,7 @@ class Point:
         return {
             **self.spec(),
             "hyper": full_hyper(self.learner, self.hyper),
-            "plant_options": {**plants.defaults(self.plant), **self.plant_options},
+            "plant_options": plants.keyed_options(self.plant, self.plant_options),
         }
 
 

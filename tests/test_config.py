@@ -115,6 +115,24 @@ def test_the_ramp_is_part_of_the_point_only_where_set_and_a_half_ramp_names_its_
         cfg.load(write(tmp_path, with_(budget__ramp_from=0, budget__ramp_episodes=10)))
 
 
+def test_a_plant_option_added_later_is_part_of_the_point_only_where_set(tmp_path):
+    """``torque_scale`` (plants' ``added_later``): unset, a 4-link point's key is what it was
+    before the option existed; set, it is another point; a bad value stops the load naming
+    the file, the key and the value."""
+    four = {"plant__name": "four_link", "budget__batch_size": 2}
+    plain = cfg.load(write(tmp_path, with_(**four)))
+    resolved = plain.points[0].resolved()["plant_options"]
+    assert "torque_scale" not in resolved and "force_noise" in resolved
+    strong = cfg.load(write(tmp_path, with_(**four, plant__options={"torque_scale": 1.25})))
+    assert strong.points[0].resolved()["plant_options"]["torque_scale"] == 1.25
+    assert strong.point_key(strong.points[0]) != plain.point_key(plain.points[0])
+    path = write(tmp_path, with_(**four, plant__options={"torque_scale": -1}))
+    with pytest.raises(cfg.ConfigError) as err:
+        cfg.load(path)
+    assert err.value.key == "plant.options" and "torque_scale" in err.value.reason
+    assert str(path) in str(err.value) and "-1" in str(err.value)
+
+
 def test_point_key_ignores_trials_but_not_the_seed(tmp_path):
     a = cfg.load(write(tmp_path, with_()))
     b = cfg.load(write(tmp_path, with_(trials=7)))

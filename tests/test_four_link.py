@@ -52,6 +52,44 @@ def test_renormalise_turns_the_push_and_keeps_its_size():
         plants.make("four_link", renormalise="yes")
 
 
+def test_torque_scale_scales_the_limits_and_leaves_the_model_alone(four):
+    """``torque_scale`` (ours, a diagnostic): the model's torque limits times a factor, one
+    for all joints or one per joint; the class's spec (the model) is untouched, bad values
+    name the option, and unset the option is not part of a sweep point's key, so stored
+    points keep theirs."""
+    strong = plants.make("four_link", torque_scale=1.25)
+    np.testing.assert_allclose(strong.spec.torque_lower, 1.25 * four.spec.torque_lower)
+    np.testing.assert_allclose(strong.spec.torque_upper, 1.25 * four.spec.torque_upper)
+    np.testing.assert_allclose(strong.spec.torque_lower[0], -0.1625 * 70 * 9.81, rtol=1e-3)
+    ankle = plants.make("four_link", torque_scale=[1.5, 1, 1, 1])
+    assert ankle.spec.torque_upper[0] == pytest.approx(1.5 * four.spec.torque_upper[0])
+    np.testing.assert_array_equal(ankle.spec.torque_upper[1:], four.spec.torque_upper[1:])
+    assert plants.plant_class("four_link").spec is four.spec  # the model's limits stay
+    assert ankle.simulator.spec is ankle.spec  # the episodes saturate at the new limits
+    for bad in (0, -1.0, 11, [1, 1], "big", True, float("nan")):
+        with pytest.raises(ValueError, match="torque_scale") as err:
+            plants.make("four_link", torque_scale=bad)
+        assert repr(bad) in str(err.value)
+    assert "torque_scale" in plants.defaults("four_link")
+    assert "torque_scale" not in plants.keyed_options("four_link", {})
+    assert plants.keyed_options("four_link", {"torque_scale": 1.25})["torque_scale"] == 1.25
+    assert "torque_scale" not in plants.keyed_options("two_link", {"torque_scale": None})
+
+
+def test_larger_torque_limits_let_the_lqr_hold_more_of_the_25_n_s_pushes(four):
+    """What the diagnostic lines of four_link_fig5b_start.yaml rest on: with 1.25 times the
+    limits the saturated LQR holds more of the 16 nominal pushes (measured: 5, with ours 1)
+    but still few, so most pushes still need a strategy; with twice the limits it holds all."""
+
+    def held(plant):
+        K = plant.lqr_gain()
+        return sum(plant.lqr_rollout([f], K).fall_time >= 5.0 for f in plant.forces)
+
+    ours, x125 = held(four), held(plants.make("four_link", torque_scale=1.25))
+    assert ours < x125 <= 8
+    assert held(plants.make("four_link", torque_scale=2.0)) == 16
+
+
 def test_upright_without_push_costs_nothing(four):
     r = four.evaluate(np.zeros((1, 4)), np.full((1, 39), 0.5))
     assert r.success[0] == 1.0 and r.cost[0] == pytest.approx(0.0, abs=1e-6)

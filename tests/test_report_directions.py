@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -50,15 +51,19 @@ def test_the_section_ranks_the_directions_by_the_oracles_effort(tmp_path, monkey
     _oracle(tmp_path, effort, [i < 12 for i in range(16)])
     # the easiest 8 directions balanced by both trials, the next 4 by one, the rest by none
     counts = {"VIP L": [{"of": 16, "which": list(range(12))}, {"of": 16, "which": list(range(8))}]}
+    counts["VIP strong"] = [{"of": 16, "which": list(range(12, 16))}]  # another robot
     monkeypatch.setattr(rd, "exact_counts", lambda ctx, key: counts)
-    text = rd.directions_section(None, tmp_path)
+    monkeypatch.setattr(rd, "other_robot_labels", lambda exp: {"VIP strong"})
+    no_store = SimpleNamespace(exp=lambda key: None)
+    text = rd.directions_section(no_store, tmp_path)
+    assert "VIP strong" not in text  # the oracle's robot is ours: its lines only
     share = np.r_[np.ones(8), np.full(4, 0.5), np.zeros(4)]
     rho = stats.spearmanr(effort, share)[0]
     assert rho < -0.8 and f"rho = {rho:.2f}" in text
     assert "| 9 | 1e+04 | yes | 1/2 | 0.50 |" in text
     assert "| 15 | 1.6e+04 | no | 0/2 | 0.00 |" in text
     monkeypatch.setattr(rd, "exact_counts", lambda ctx, key: {})
-    assert rd.directions_section(None, tmp_path) == ""
+    assert rd.directions_section(no_store, tmp_path) == ""
 
 
 def test_the_summary_check_names_the_lines_that_balance_90_percent_of_16_counted():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -28,6 +29,9 @@ class PushRecoveryPlant:
     n_via: int
     onset: bool
     context_dim: int
+    # options added after results were stored: unset (None), they are left out of a sweep
+    # point's key (plants.keyed_options), so older points keep their keys
+    added_later = ("torque_scale",)
 
     def __init__(
         self,
@@ -35,8 +39,11 @@ class PushRecoveryPlant:
         effort_dt: float = 0.1,
         start_kp: float | None = None,
         start_kd: float | None = None,
+        torque_scale: float | list[float] | None = None,
     ):
         name = type(self).__name__
+        self.torque_scale = torque_scale
+        self.spec = scaled_torques(type(self).spec, torque_scale, name)
         for key, value, top in (("dt", dt, 0.02), ("effort_dt", effort_dt, 1.0)):
             if not (isinstance(value, int | float) and math.isfinite(value) and 0 < value <= top):
                 raise ValueError(f"{name} option {key} must be in (0, {top}] s, got {value!r}")
@@ -178,3 +185,40 @@ class PushRecoveryPlant:
         if K is None:
             return self.simulator.rollout(q0, v0, *self.controller(context, None))
         return self.simulator.rollout(q0, v0, np.hstack([-K, np.zeros_like(K)]))
+
+
+def scaled_torques(spec: RobotSpec, torque_scale, name: str) -> RobotSpec:
+    """``spec`` with its torque limits (the model's ``vip:torque``) times ``torque_scale``.
+
+    Ours, a diagnostic, not the paper's: the paper's robot "crudely" matches a human and
+    gives no limits, and on ours the 25 N s recoveries keep the ankle torque at its limit
+    (``docs/FEASIBILITY.md``). Scaling the limits asks how much of a task's difficulty is
+    the robot's. For the ankle the limit is the centre of pressure's range on the foot
+    (``plants/models/*.urdf``), so a scale there is a longer foot (x1.25: the toe edge at
+    0.1625 instead of 0.13 m in front of the ankle, the heel at 0.0625 m); at the other
+    joints it is stronger muscles. ``torque_scale``: one factor for every joint or one per
+    joint (the model's joint order), each in (0, 10]; None leaves the model's limits.
+    """
+    if torque_scale is None:
+        return spec
+    scale = np.asarray(torque_scale, dtype=float) if _numbers(torque_scale) else None
+    if (
+        scale is None
+        or scale.shape not in ((), (spec.n,))
+        or not np.all((scale > 0) & (scale <= 10))
+    ):
+        raise ValueError(
+            f"{name} option torque_scale must be None, a number in (0, 10] or a list of "
+            f"{spec.n} such numbers (one per joint: {', '.join(spec.joints)}), "
+            f"got {torque_scale!r}"
+        )
+    return dataclasses.replace(
+        spec, torque_lower=spec.torque_lower * scale, torque_upper=spec.torque_upper * scale
+    )
+
+
+def _numbers(value) -> bool:
+    items = value if isinstance(value, list | tuple) else [value]
+    return all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in items
+    )

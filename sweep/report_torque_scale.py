@@ -1,0 +1,133 @@
+"""Figure 5b-start on a robot with larger torque limits (ours, a diagnostic of the robot).
+
+On our robot the 25 N s recoveries the trajectory oracle finds keep the ankle torque at its
+limit most of the time (``docs/FEASIBILITY.md``), and from the stiff start VIP balances at
+best 3 of Figure 5b's 16 pushes. The lines named "<a line> torque x<k>"
+(``configs/four_link_fig5b_start.yaml``) run a Figure 5b-start line unchanged on a robot
+whose torque limits are ``k`` times ours (the plant option ``torque_scale``,
+:func:`plants.push_recovery.plant.scaled_torques`). This section sets each beside its line
+on our robot: is it the robot's limits that keep VIP from the paper's "almost all"?
+
+Decisions:
+
+- A line is on another robot where its sweep point logged ``plant.torque_scale`` (any value
+  but None); its twin is the line named by what comes before " torque x".
+- Such lines pose another task, so the report's other Figure 5b-start rows, checks and
+  sections (the summary's best lines, the 90 % check, the directions beside the oracle,
+  the context per push size) count only the lines on our robot
+  (:func:`other_robot_labels`); the section's own table lists every line.
+- The summary row "5b (robot)" applies the issue's check (>= 90 % of the 16 counted) to the
+  VIP lines on the other robot. It is not Figure 5b's check: the paper's robot is neither
+  ours nor this one, whose limits are ours scaled, not a human's measured.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sweep import report_stats
+from sweep.report_lines import Context, line, n_trials, row, table, yes
+from sweep.report_robots import TARGET, count_text, counted_fraction, cpu_text, exact_counts
+
+MARKER = " torque x"  # how the configs name a line on the robot with scaled limits
+VIP = "VIP"  # the prefix of the VIP lines' names in the configs
+
+
+def torque_scale(point) -> str | None:
+    """The ``torque_scale`` a sweep point's plant ran with, as logged; None: our robot."""
+    value = point.param("plant.torque_scale")
+    return None if value in (None, "None") else str(value)
+
+
+def other_robot_labels(exp) -> set[str]:
+    """The labels of an experiment's sweep points on a robot other than ours."""
+    if exp is None:
+        return set()
+    return {p.label for p in exp.points if torque_scale(p) is not None}
+
+
+def robot_section(ctx: Context) -> str:
+    """Each "torque x" line beside its line on our robot, and the summary's row; empty
+    before such a line has a finished trial."""
+    exp = ctx.exp("5b-start")
+    if exp is None:
+        return ""
+    counts = exact_counts(ctx, "5b-start")
+    by_variant = exp.by_variant()
+    rows, ours, pairs, vip_counts, lines = [], [], [], [], []
+    for variant, points in by_variant.items():
+        scale = torque_scale(points[0])
+        cost = line(variant, points, "cost")
+        if scale is None or cost is None:
+            continue
+        twin = variant.split(MARKER, 1)[0]
+        twin_points = by_variant.get(twin)
+        twin_cost = None if twin_points is None else line(twin, twin_points, "cost")
+        own = counts.get(points[0].label, [])
+        theirs = [] if twin_points is None else counts.get(twin_points[0].label, [])
+        balanced = line(variant, points, "success")
+        rows.append(
+            [
+                f"`{variant}`",
+                f"x{scale}",
+                count_text(own) if own else "-",
+                count_text(theirs) if theirs else "-",
+                "-" if balanced is None else balanced.final_text,
+                cost.final_text,
+                "-" if twin_cost is None else twin_cost.final_text,
+                cost.trials_text,
+                cpu_text(points),
+            ]
+        )
+        lines.append(cost)
+        if twin_cost is not None:
+            pairs.append((f"x{scale} against ours", cost, twin_cost))
+        mine = "-" if not own else f"{_median(own):g} ({len(own)})"
+        base = "-" if not theirs else f"{_median(theirs):g} ({len(theirs)})"
+        ours.append(f"{variant}: {mine} vs {base}")
+        if variant.startswith(VIP) and own:
+            vip_counts.append((variant, own))
+    if not rows:
+        return ""
+    hits = [
+        f"{v} ({_median(c):g} of 16, {n_trials(len(c))})"
+        for v, c in vip_counts
+        if counted_fraction(c) >= TARGET
+    ]
+    check = "-"
+    if vip_counts:
+        check = f">= 90 % of the 16 (counted), VIP: {yes(bool(hits))}"
+        check += (": " + "; ".join(hits)) if hits else ""
+    row(ctx, "5b (robot)", "(not in the paper: our robot with larger torque limits)",
+        "counted of 16 (trials), on the stronger robot vs ours: " + "; ".join(ours),
+        check, lines)  # fmt: skip
+    header = ["line", "torque limits", "counted of 16", "its line on our robot: counted"]
+    header += ["balanced at the end", "final cost", "its line on our robot: final cost"]
+    header += ["trials", "CPU/trial"]
+    text = (
+        "## Figure 5b-start on a robot with larger torque limits (ours, "
+        f"`{ctx.config('5b-start')}`)\n\n"
+        "Ours, a diagnostic of the robot, not of VIP: each line is a Figure 5b-start line "
+        "unchanged but for the plant option `torque_scale` (every joint's torque limits "
+        "times the factor; at the ankle, where the limit is the centre of pressure's range "
+        "on the foot, a longer foot). On the x1.25 robot the saturated LQR holds 5 of the 16 "
+        "nominal 25 N s pushes (on ours 1) and the stiff start plan none (ours: none), so "
+        "most pushes still need a strategy (`tests/test_four_link.py`). Counted: the final "
+        "policy mean at each of the 16 nominal pushes (`vip-sweep figure6 --figure "
+        "5b-start`), median [min, max] over trials. The report's other Figure 5b-start rows "
+        "and sections count only the lines on our robot.\n\n" + table(header, rows)
+    )
+    if pairs:
+        text += "\n\n" + report_stats.how_sure_text(
+            pairs,
+            note="; each line's costs are at its own evaluation pushes, the same pushes on "
+            "both robots",
+            first="stronger robot",
+            second="ours",
+        )
+    return text
+
+
+def _median(rows: list[dict]) -> float:
+    """The median over a line's trials of the pushes counted balanced."""
+    return float(np.median([r["balanced"] for r in rows]))

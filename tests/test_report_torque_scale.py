@@ -1,0 +1,99 @@
+"""``sweep.report_torque_scale``: Figure 5b-start's lines on a robot with larger torque limits
+get a section of their own and stay out of the rows and checks of our robot."""
+
+from __future__ import annotations
+
+from sweep import report_context, report_single_push, report_torque_scale
+from sweep.report_data import Experiment, Point
+from sweep.report_lines import Context
+
+VIP = "VIP-I N 3000"
+CMA = "CMA-ES 25 N s"
+STRONG = " torque x1.25"
+
+
+def point(variant, learner, params, finals, costs):
+    """A 5b-start point whose trials end at balanced fractions ``finals`` and ``costs``."""
+    curves = [
+        {"episodes": [0, 600], "cost": [30000.0, c], "metrics": {"success": [0.0, s]}}
+        for s, c in zip(finals, costs, strict=True)
+    ]
+    params = {"plant": "four_link", "plant.start_kp": "0.7", "episodes": 60000, **params}
+    n = len(curves)
+    return Point("fig5b-four-link-start", variant + " label", variant, learner, params, n,
+                 curves, list(range(n)), [60.0] * n, ["c0ffee00"] * n, False)  # fmt: skip
+
+
+def counted(*balanced):
+    return [{"balanced": b, "of": 16, "which": list(range(b))} for b in balanced]
+
+
+POINTS = [
+    point(VIP, "vip-i", {}, [0.1, 0.2, 0.1], [25000, 24000, 26000]),
+    point(VIP + STRONG, "vip-i", {"plant.torque_scale": "1.25"}, [1.0, 0.9], [900, 1100]),
+    point(CMA, "cmaes", {}, [0.0, 0.1], [21000, 20000]),
+    point(CMA + STRONG, "cmaes", {"plant.torque_scale": "1.25"}, [0.3, 0.2], [9000, 9500]),
+]
+COUNTS = {
+    VIP + " label": counted(3, 2, 3),
+    VIP + STRONG + " label": counted(16, 15),
+    CMA + " label": counted(1, 1),
+    CMA + STRONG + " label": counted(5, 4),
+}
+
+
+class Reader:
+    def __init__(self, exp):
+        self.exp = exp
+
+    def experiment(self, name):
+        return self.exp if name == self.exp.name else None
+
+
+def ctx(tmp_path, monkeypatch):
+    exp = Experiment("fig5b-four-link-start", "c", POINTS)
+    for module in (report_torque_scale, report_single_push, report_context):
+        monkeypatch.setattr(module, "exact_counts", lambda ctx, key="5b": COUNTS)
+    return Context(reader=Reader(exp), out=tmp_path, png_dir="")
+
+
+def test_a_point_on_another_robot_is_known_by_its_logged_torque_scale():
+    assert [report_torque_scale.torque_scale(p) for p in POINTS] == [None, "1.25", None, "1.25"]
+    exp = Experiment("e", "c", POINTS)
+    assert report_torque_scale.other_robot_labels(exp) == {
+        VIP + STRONG + " label",
+        CMA + STRONG + " label",
+    }
+    assert report_torque_scale.other_robot_labels(None) == set()
+
+
+def test_each_stronger_robot_line_stands_beside_its_line_on_ours(tmp_path, monkeypatch):
+    c = ctx(tmp_path, monkeypatch)
+    text = report_torque_scale.robot_section(c)
+    assert f"| `{VIP + STRONG}` | x1.25 | 15.5 [15, 16] of 16 (2 trials) | 3 [2, 3] of 16" in text
+    assert f"| `{CMA + STRONG}` | x1.25 | 4.5 [4, 5] of 16 (2 trials) | 1 [1, 1] of 16" in text
+    assert "x1.25 against ours" in text and "stronger robot against ours" in text
+    (summary,) = c.rows
+    assert summary["figure"] == "5b (robot)"
+    assert summary["ours"].endswith(
+        f"{VIP + STRONG}: 15.5 (2) vs 3 (3); {CMA + STRONG}: 4.5 (2) vs 1 (2)"
+    )
+    assert (
+        summary["check"]
+        == f">= 90 % of the 16 (counted), VIP: yes: {VIP + STRONG} (15.5 of 16, 2 trials)"
+    )
+    empty = Experiment("fig5b-four-link-start", "c", [POINTS[0], POINTS[2]])
+    assert report_torque_scale.robot_section(Context(Reader(empty), tmp_path, "")) == ""
+
+
+def test_our_robots_rows_and_checks_leave_the_stronger_robot_out(tmp_path, monkeypatch):
+    """Without the exclusion the 5b (start) check would say yes for the x1.25 line's 15.5 of
+    16, and its best lines and the context's 25 N s row would be the stronger robot's."""
+    c = ctx(tmp_path, monkeypatch)
+    text = report_single_push.figure_5b_start(c)
+    (start,) = c.rows
+    assert start["figure"] == "5b (start)"
+    assert STRONG not in start["ours"] and start["check"] == ">= 90 % of the 16 (counted): **no**"
+    assert f"{VIP + STRONG}, stiff start" in text  # the section's table has every line
+    names = [e.name for e in report_context.entries(c)]
+    assert names == [VIP, CMA]
