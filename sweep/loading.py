@@ -8,12 +8,15 @@ points and builds every plant and learner once (the dry run).
 from __future__ import annotations
 
 import copy
+import logging
 import re
 from pathlib import Path
 
 import yaml
 
 from sweep.schema import Config, ConfigError
+
+log = logging.getLogger("sweep.config")
 
 
 class _Loader(yaml.SafeLoader):
@@ -88,4 +91,48 @@ def load(path, overrides: list[str] | None = None, dry_run: bool = True) -> Conf
     from sweep.expansion import validate
 
     raw = apply_overrides(read(path), overrides or [], path)
-    return validate(raw, Path(path), dry_run=dry_run)
+    config = validate(raw, Path(path), dry_run=dry_run)
+    for item in overrides or []:
+        where = shadowed(raw, item.split("=", 1)[0].strip())
+        if where:
+            message = (
+                f"--set {item} does not reach {len(where)} place(s) whose own setting "
+                f"their points keep: {'; '.join(where)}"
+            )
+            log.warning("%s: %s", path, message)
+            config.warnings.append(message)
+    return config
+
+
+def shadowed(raw: dict, key: str) -> list[str]:
+    """Where a ``--set key`` does not reach: the sweep axes and the variants' own settings
+    that replace the overridden value for their points (a variant's ``sweep: {budget.episodes:
+    [15000]}`` keeps its 15,000 under ``--set budget.episodes=3000``). Said, not changed: a
+    variant's setting is what defines it."""
+    parts = key.split(".")
+    sweep_keys, own = [], None
+    if parts[0] == "budget" and len(parts) == 2:
+        sweep_keys = [key]
+    elif parts[:2] == ["plant", "options"] and len(parts) == 3:
+        sweep_keys, own = [f"plant.{parts[2]}"], ("plant", "options", parts[2])
+    elif parts[:2] == ["learner", "hyper"] and len(parts) == 3:
+        sweep_keys, own = [parts[2]], ("hyper", parts[2])
+    elif parts[0] == "sweep" and len(parts) > 1:
+        sweep_keys = [".".join(parts[1:])]
+    top = raw.get("sweep") if isinstance(raw.get("sweep"), dict) else {}
+    out = [
+        f"the sweep's axis {k} {top[k]!r}" for k in sweep_keys if k in top and parts[0] != "sweep"
+    ]
+    variants = raw.get("variants") if isinstance(raw.get("variants"), dict) else {}
+    for label, variant in variants.items():
+        variant = variant if isinstance(variant, dict) else {}
+        axes = variant.get("sweep") if isinstance(variant.get("sweep"), dict) else {}
+        for k in sweep_keys:
+            if k in axes:
+                out.append(f"variant {label!r} (sweep {k}: {axes[k]!r})")
+        node = variant
+        for part in own or ():
+            node = node.get(part) if isinstance(node, dict) else None
+        if own and node is not None:
+            out.append(f"variant {label!r} ({'.'.join(own)}: {node!r})")
+    return out

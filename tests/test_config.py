@@ -133,6 +133,36 @@ def test_a_plant_option_added_later_is_part_of_the_point_only_where_set(tmp_path
     assert str(path) in str(err.value) and "-1" in str(err.value)
 
 
+def test_a_set_that_a_variant_or_an_axis_shadows_is_said_and_not_applied(tmp_path, caplog):
+    """``--set budget.episodes=...`` did not reach a variant sweeping its own
+    ``budget.episodes``, silently; now it says where it does not reach (the variant's own
+    setting defines it and stays), and says nothing where it reaches every point."""
+    data = with_(
+        sweep={"n_act": [5, 7]},
+        variants={
+            "plain": {},
+            "short": {"sweep": {"budget.episodes": [10]}},
+            "wide": {"hyper": {"P_z": 300}},
+        },
+    )
+    path = write(tmp_path, data)
+    overrides = ["budget.episodes=40", "learner.hyper.P_z=20", "learner.hyper.n_act=3"]
+    config = cfg.load(path, overrides)
+    episodes = {p.label: p.episodes for p in config.points}
+    assert episodes["plain n_act=5"] == 40 and episodes["short n_act=5 episodes=10"] == 10
+    said = [w for w in config.warnings if w.startswith("--set")]
+    assert said == [
+        "--set budget.episodes=40 does not reach 1 place(s) whose own setting their points "
+        "keep: variant 'short' (sweep budget.episodes: [10])",
+        "--set learner.hyper.P_z=20 does not reach 1 place(s) whose own setting their points "
+        "keep: variant 'wide' (hyper.P_z: 300)",
+        "--set learner.hyper.n_act=3 does not reach 1 place(s) whose own setting their points "
+        "keep: the sweep's axis n_act [5, 7]",
+    ]
+    assert all(w in caplog.text for w in said) and str(path) in caplog.text
+    assert not [w for w in cfg.load(path, ["trials=1"]).warnings if w.startswith("--set")]
+
+
 def test_point_key_ignores_trials_but_not_the_seed(tmp_path):
     a = cfg.load(write(tmp_path, with_()))
     b = cfg.load(write(tmp_path, with_(trials=7)))
