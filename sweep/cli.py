@@ -56,7 +56,8 @@ def run(
     from sweep import config as config_mod
 
     try:
-        config = config_mod.select_variants(config_mod.load(config_path, list(overrides)), only)
+        loaded = config_mod.load(config_path, list(overrides), only=only)
+        config = config_mod.select_variants(loaded, only)
     except ConfigError as exc:
         click.echo(f"vip-sweep: invalid config: {exc}", err=True)
         sys.exit(2)

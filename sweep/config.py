@@ -10,7 +10,7 @@ This module is the entry point the rest of ``sweep`` imports.
 from __future__ import annotations
 
 from sweep.expansion import select_variants, validate
-from sweep.loading import apply_overrides, load, parse_value
+from sweep.loading import apply_overrides, load, parse_value, shadowed
 from sweep.schema import Config, ConfigError, Point, full_hyper
 
 __all__ = [
@@ -22,5 +22,6 @@ __all__ = [
     "load",
     "parse_value",
     "select_variants",
+    "shadowed",
     "validate",
 ]

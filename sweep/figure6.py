@@ -63,14 +63,16 @@ def pick_trial(reader: StoreReader, experiment: str, learner: str = "vip-i"):
     means. Decision: VIP's by default, as the paper's Figure 6 shows VIP's strategies; the
     peers of the same experiment log their means too and may have lower costs."""
     best = None
-    learners: dict[str, str] = {}
+    parents: dict[str, dict] = {}
     for run, result in finished_with_policy_means(reader, experiment):
         parent_id = run.data.tags[tracking.PARENT]
-        if parent_id not in learners:
-            learners[parent_id] = reader.client.get_run(parent_id).data.params.get("learner")
-        if learners[parent_id] != learner:
+        if parent_id not in parents:
+            parents[parent_id] = reader.client.get_run(parent_id).data.params
+        params = parents[parent_id]
+        if params.get("learner") != learner:
             continue
-        key = trial_rank(run.data.metrics, len(result["policy_means"]["contexts"]))
+        other = params.get("plant.torque_scale") not in (None, "None")
+        key = trial_rank(run.data.metrics, len(result["policy_means"]["contexts"]), other)
         if best is None or key < best[0]:
             best = (key, run, result)
     if best is None:
@@ -78,12 +80,14 @@ def pick_trial(reader: StoreReader, experiment: str, learner: str = "vip-i"):
     return best[1], best[2]
 
 
-def trial_rank(metrics: dict, n_pushes: int) -> tuple:
-    """Sort key of :func:`pick_trial`, best first: the most nominal pushes (Figure 6 shows
-    the strategies for several directions, so a line that learned 1 or 4 of them, as the
-    diagnostics of ``four_link_fig5b_start``, comes after the lines of 16), then the
+def trial_rank(metrics: dict, n_pushes: int, other_robot: bool = False) -> tuple:
+    """Sort key of :func:`pick_trial`, best first: our robot before one with scaled torque
+    limits (``torque_scale``, a diagnostic of ``four_link_fig5b_start``: Figure 6 is of our
+    robot), then the most nominal pushes (Figure 6 shows the strategies for several
+    directions, so a line that learned 1 or 4 of them comes after the lines of 16), then the
     highest final success, then the lowest final cost."""
-    return (-n_pushes, -metrics.get("final_success", 0.0), metrics.get("final_cost", np.inf))
+    success, cost = metrics.get("final_success", 0.0), metrics.get("final_cost", np.inf)
+    return (bool(other_robot), -n_pushes, -success, cost)
 
 
 def pick_pushes(contexts: np.ndarray, n: int) -> list[int]:
@@ -108,6 +112,8 @@ def plant_of_point(params: dict):
     options = {
         k[len("plant.") :]: yaml.safe_load(v) for k, v in params.items() if k.startswith("plant.")
     }
+    # MLflow logs None as "None", which YAML reads as a string
+    options = {k: None if v == "None" else v for k, v in options.items()}
     return plants.make(params["plant"], **options)
 
 

@@ -86,14 +86,15 @@ def read(path) -> dict:
     return raw
 
 
-def load(path, overrides: list[str] | None = None, dry_run: bool = True) -> Config:
-    """Read, override, validate and expand a config; construct every learner once (dry run)."""
+def load(path, overrides: list[str] | None = None, dry_run: bool = True, only=None) -> Config:
+    """Read, override, validate and expand a config; construct every learner once (dry run).
+    ``only``: the variants that will run (``vip-sweep run --only``), for the warnings."""
     from sweep.expansion import validate
 
     raw = apply_overrides(read(path), overrides or [], path)
     config = validate(raw, Path(path), dry_run=dry_run)
     for item in overrides or []:
-        where = shadowed(raw, item.split("=", 1)[0].strip())
+        where = shadowed(raw, item.split("=", 1)[0].strip(), only)
         if where:
             message = (
                 f"--set {item} does not reach {len(where)} place(s) whose own setting "
@@ -104,11 +105,15 @@ def load(path, overrides: list[str] | None = None, dry_run: bool = True) -> Conf
     return config
 
 
-def shadowed(raw: dict, key: str) -> list[str]:
+_ABSENT = object()
+
+
+def shadowed(raw: dict, key: str, only=None) -> list[str]:
     """Where a ``--set key`` does not reach: the sweep axes and the variants' own settings
     that replace the overridden value for their points (a variant's ``sweep: {budget.episodes:
-    [15000]}`` keeps its 15,000 under ``--set budget.episodes=3000``). Said, not changed: a
-    variant's setting is what defines it."""
+    [15000]}`` keeps its 15,000 under ``--set budget.episodes=3000``; a variant's
+    ``projection: I`` keeps I under ``--set learner.projection=M``). Said, not changed: a
+    variant's setting is what defines it. ``only``: the variants to look at (all if None)."""
     parts = key.split(".")
     sweep_keys, own = [], None
     if parts[0] == "budget" and len(parts) == 2:
@@ -117,6 +122,9 @@ def shadowed(raw: dict, key: str) -> list[str]:
         sweep_keys, own = [f"plant.{parts[2]}"], ("plant", "options", parts[2])
     elif parts[:2] == ["learner", "hyper"] and len(parts) == 3:
         sweep_keys, own = [parts[2]], ("hyper", parts[2])
+    elif parts[0] == "learner" and len(parts) == 2 and parts[1] in ("name", "projection"):
+        field = "learner" if parts[1] == "name" else "projection"
+        sweep_keys, own = [field], (field,)
     elif parts[0] == "sweep" and len(parts) > 1:
         sweep_keys = [".".join(parts[1:])]
     top = raw.get("sweep") if isinstance(raw.get("sweep"), dict) else {}
@@ -125,6 +133,8 @@ def shadowed(raw: dict, key: str) -> list[str]:
     ]
     variants = raw.get("variants") if isinstance(raw.get("variants"), dict) else {}
     for label, variant in variants.items():
+        if only and label not in only:
+            continue
         variant = variant if isinstance(variant, dict) else {}
         axes = variant.get("sweep") if isinstance(variant.get("sweep"), dict) else {}
         for k in sweep_keys:
@@ -132,7 +142,7 @@ def shadowed(raw: dict, key: str) -> list[str]:
                 out.append(f"variant {label!r} (sweep {k}: {axes[k]!r})")
         node = variant
         for part in own or ():
-            node = node.get(part) if isinstance(node, dict) else None
-        if own and node is not None:
+            node = node.get(part, _ABSENT) if isinstance(node, dict) else _ABSENT
+        if own and node is not _ABSENT:
             out.append(f"variant {label!r} ({'.'.join(own)}: {node!r})")
     return out

@@ -22,6 +22,7 @@ import numpy as np
 
 from sweep.report_lines import Context, num, table
 from sweep.report_robots import figure6_artifacts
+from sweep.report_torque_scale import other_robot_labels
 
 PAPER = "different strategies for different forces"
 SOURCES = {
@@ -128,7 +129,8 @@ def _source(ctx: Context, key: str) -> tuple[str, dict | None, str | None]:
         f"### {SOURCES[key]}: {summary.get('line', 'VIP')} trial {summary['trial']}\n\n"
         f"![]({rel})\n\n"
         f"`vip-sweep figure6{' --figure 5b-start' if key != '5b' else ''} --store results`: "
-        "the best trial of the learner's lines (the most pushes learned, then the highest final "
+        "the best trial of the learner's lines on our robot (the most pushes learned, then the "
+        "highest final "
         "success, then the lowest final cost; the paper's Figure 6 shows VIP's), its plans for the "
         "pushes with the largest share on the shank, thigh, trunk and arms; the Meshcat "
         "animation (an artifact of the MLflow run) plays them in turn, at the times given.\n\n"
@@ -168,7 +170,10 @@ def figure_6(ctx: Context) -> str:
             )
             verdict = "yes" if own_beats(swap, "held_out") else "**no**"
             checks.append(f"own plans beat one plan for all, held out ({where}): {verdict}")
+        other = other_robot_labels(ctx.exp(key))  # Figure 6 is of our robot
         for label, rows in summary.get("swap_by_trial", {}).items():
+            if label in other:
+                continue
             rows = [r for r in rows if "held_out" in r]  # figure6 runs before held_out: none
             if any(r["own"] > 0 for r in rows):
                 by_trial[(where, label)] = rows

@@ -236,7 +236,10 @@ START_NOTE = (
     "0.6 (15 N s) up to 25 N s over the first 45,000 episodes, then 15,000 at 25 N s "
     "(`budget.ramp_from`, `budget.ramp_episodes`; the noise is scaled with the push); its "
     'evaluations and counts are at 25 N s throughout. "CMA-ES sigma0 0.0447 ramp 15-25 N s" '
-    "is the one-plan baseline with the same ramp."
+    'is the one-plan baseline with the same ramp. "torque x1.25" (ours, a diagnostic of '
+    "the robot): the line on a robot with 1.25 times our torque limits (`torque_scale`); "
+    "its own section below sets it beside its line on our robot, and the summary's rows and "
+    "checks of this section leave it out."
 )
 
 
@@ -324,7 +327,7 @@ def summary_lines(balanced: list[float], sixteen: list[bool]) -> tuple[list[int]
     if len(best) < len(balanced):
         pool = f"{len(balanced)} lines"
         if len(full) < len(balanced):
-            pool = f"{len(full)} lines over the 16 directions"
+            pool = f"{len(full)} lines over the 16 directions on our robot"
         text += f" (the best {len(best)} of {pool})"
     return best, text
 

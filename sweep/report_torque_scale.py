@@ -24,6 +24,7 @@ Decisions:
 from __future__ import annotations
 
 import numpy as np
+import yaml
 
 from sweep import report_stats
 from sweep.report_lines import Context, line, n_trials, row, table, yes
@@ -34,9 +35,14 @@ VIP = "VIP"  # the prefix of the VIP lines' names in the configs
 
 
 def torque_scale(point) -> str | None:
-    """The ``torque_scale`` a sweep point's plant ran with, as logged; None: our robot."""
+    """The ``torque_scale`` a sweep point's plant ran with, as logged; None: our robot (unset,
+    or a scale of 1 at every joint)."""
     value = point.param("plant.torque_scale")
-    return None if value in (None, "None") else str(value)
+    if value in (None, "None"):
+        return None
+    read = yaml.safe_load(str(value))
+    scales = read if isinstance(read, list) else [read]
+    return None if all(v == 1 for v in scales) else str(value)
 
 
 def other_robot_labels(exp) -> set[str]:

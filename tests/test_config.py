@@ -161,6 +161,17 @@ def test_a_set_that_a_variant_or_an_axis_shadows_is_said_and_not_applied(tmp_pat
     ]
     assert all(w in caplog.text for w in said) and str(path) in caplog.text
     assert not [w for w in cfg.load(path, ["trials=1"]).warnings if w.startswith("--set")]
+    # only the variants that will run (--only), and a variant's own null is its setting
+    only = cfg.load(path, ["budget.episodes=40"], only=["plain", "wide"])
+    assert not [w for w in only.warnings if w.startswith("--set")]
+    data["variants"]["wide"]["projection"] = "M"
+    said = [w for w in cfg.load(write(tmp_path, data), ["learner.projection=I"]).warnings]
+    assert (
+        "--set learner.projection=I does not reach 1 place(s) whose own setting their "
+        "points keep: variant 'wide' (projection: 'M')" in said
+    )
+    data["variants"]["plain"] = {"hyper": {"P_z": None}}
+    assert "variant 'plain' (hyper.P_z: None)" in cfg.shadowed(data, "learner.hyper.P_z")
 
 
 def test_point_key_ignores_trials_but_not_the_seed(tmp_path):

@@ -307,6 +307,9 @@ def test_figure_6_prefers_the_trials_that_learned_the_most_pushes():
     better = trial_rank({"final_success": 0.125, "final_cost": 25_000.0}, 16)
     assert sorted([one, sixteen, better]) == [better, sixteen, one]
     assert trial_rank({}, 16) > better  # no metrics: last among its kind
+    # a trial on the robot with scaled torque limits comes after every one on ours
+    stronger = trial_rank({"final_success": 1.0, "final_cost": 900.0}, 16, other_robot=True)
+    assert stronger > one > better
 
 
 def test_the_counts_table_lists_each_trials_balanced_pushes_and_dashes_older_counts():

@@ -64,7 +64,8 @@ def test_torque_scale_scales_the_limits_and_leaves_the_model_alone(four):
     ankle = plants.make("four_link", torque_scale=[1.5, 1, 1, 1])
     assert ankle.spec.torque_upper[0] == pytest.approx(1.5 * four.spec.torque_upper[0])
     np.testing.assert_array_equal(ankle.spec.torque_upper[1:], four.spec.torque_upper[1:])
-    assert plants.plant_class("four_link").spec is four.spec  # the model's limits stay
+    model = plants.plant_class("four_link").spec  # the model's limits stay
+    assert model.torque_upper[0] == pytest.approx(34.335) and four.spec is model
     assert ankle.simulator.spec is ankle.spec  # the episodes saturate at the new limits
     for bad in (0, -1.0, 11, [1, 1], "big", True, float("nan")):
         with pytest.raises(ValueError, match="torque_scale") as err:

@@ -133,7 +133,7 @@ def test_the_5b_start_summary_ranks_only_the_lines_over_the_16_directions():
     sixteen = [False, True, True, True, True, True]
     best, text = summary_lines(balanced, sixteen)
     assert SUMMARY_LINES == 3 and best == [5, 1, 3]
-    assert text == "balanced at the end (the best 3 of 5 lines over the 16 directions)"
+    assert text == "balanced at the end (the best 3 of 5 lines over the 16 directions on our robot)"
     best, text = summary_lines(balanced, [True] * 6)  # all over the 16: ranked together
     assert best == [0, 5, 1] and text == "balanced at the end (the best 3 of 6 lines)"
     best, text = summary_lines([0.5, 0.2], [False, False])  # none over the 16: all of them

@@ -65,6 +65,8 @@ def test_a_point_on_another_robot_is_known_by_its_logged_torque_scale():
         CMA + STRONG + " label",
     }
     assert report_torque_scale.other_robot_labels(None) == set()
+    ones = point("x", "vip-i", {"plant.torque_scale": "[1, 1.0, 1, 1]"}, [0.0], [1.0])
+    assert report_torque_scale.torque_scale(ones) is None  # our robot, written out
 
 
 def test_each_stronger_robot_line_stands_beside_its_line_on_ours(tmp_path, monkeypatch):
