@@ -94,6 +94,8 @@
 # behind), elsewhere 25 % stronger muscles. On it the saturated LQR holds 5 of the 16
 # nominal pushes (ours: 1) and the stiff start plan 0 (ours: 0), so most pushes still need
 # a strategy. Does VIP balance the 16 at 25 N s when the robot's limits leave it a margin?
+# "1 direction torque x1.25", "1 direction no noise torque x1.25": the two 15,000-episode
+# "1 direction" lines on that robot: does it make one noisy direction learnable alone?
 # Each differs from its line on our robot in torque_scale alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
@@ -235,3 +237,13 @@ variants:
     learner: cmaes
     hyper: {sigma0: 0.0447, popsize: 30, report: mean}
     plant: {options: {torque_scale: 1.25}}
+  VIP-I sigma2 0.002 one policy a batch 1 direction torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002}
+    plant: {options: {n_forces: 1, torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}
+  VIP-I sigma2 0.002 one policy a batch 1 direction no noise torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002}
+    plant: {options: {n_forces: 1, force_noise: 0.0, torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}

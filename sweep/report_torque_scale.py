@@ -30,6 +30,7 @@ from sweep import report_stats
 from sweep.report_lines import Context, line, n_trials, row, table, yes
 from sweep.report_robots import TARGET, count_text, counted_fraction, cpu_text, exact_counts
 
+N_DIRECTIONS = 16  # Figure 5b's nominal pushes
 MARKER = " torque x"  # how the configs name a line on the robot with scaled limits
 VIP = "VIP"  # the prefix of the VIP lines' names in the configs
 
@@ -85,9 +86,11 @@ def robot_section(ctx: Context) -> str:
                 cpu_text(points),
             ]
         )
-        lines.append(cost)
         if twin_cost is not None:
             pairs.append((f"x{scale} against ours", cost, twin_cost))
+        if own and own[0]["of"] != N_DIRECTIONS:
+            continue  # a line of fewer directions: the table's, not the summary's
+        lines.append(cost)
         mine = "-" if not own else f"{_median(own):g} ({len(own)})"
         base = "-" if not theirs else f"{_median(theirs):g} ({len(theirs)})"
         ours.append(f"{variant}: {mine} vs {base}")
@@ -104,10 +107,11 @@ def robot_section(ctx: Context) -> str:
     if vip_counts:
         check = f">= 90 % of the 16 (counted), VIP: {yes(bool(hits))}"
         check += (": " + "; ".join(hits)) if hits else ""
-    row(ctx, "5b (robot)", "(not in the paper: our robot with larger torque limits)",
-        "counted of 16 (trials), on the stronger robot vs ours: " + "; ".join(ours),
-        check, lines)  # fmt: skip
-    header = ["line", "torque limits", "counted of 16", "its line on our robot: counted"]
+    if ours:
+        row(ctx, "5b (robot)", "(not in the paper: our robot with larger torque limits)",
+            "counted of 16 (trials), on the stronger robot vs ours: " + "; ".join(ours),
+            check, lines)  # fmt: skip
+    header = ["line", "torque limits", "counted", "its line on our robot: counted"]
     header += ["balanced at the end", "final cost", "its line on our robot: final cost"]
     header += ["trials", "CPU/trial"]
     text = (
@@ -120,8 +124,9 @@ def robot_section(ctx: Context) -> str:
         "nominal 25 N s pushes (on ours 1) and the stiff start plan none (ours: none), so "
         "most pushes still need a strategy (`tests/test_four_link.py`). Counted: the final "
         "policy mean at each of the 16 nominal pushes (`vip-sweep figure6 --figure "
-        "5b-start`), median [min, max] over trials. The report's other Figure 5b-start rows "
-        "and sections count only the lines on our robot.\n\n" + table(header, rows)
+        '5b-start`), median [min, max] over trials, of 16, or of 1 for a "1 direction" line '
+        "(the summary's row has the lines of 16 only). The report's other Figure 5b-start "
+        "rows and sections count only the lines on our robot.\n\n" + table(header, rows)
     )
     if pairs:
         text += "\n\n" + report_stats.how_sure_text(

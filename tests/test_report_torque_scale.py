@@ -9,6 +9,7 @@ from sweep.report_lines import Context
 
 VIP = "VIP-I N 3000"
 CMA = "CMA-ES 25 N s"
+ONE = "VIP-I 1 direction"
 STRONG = " torque x1.25"
 
 
@@ -33,12 +34,16 @@ POINTS = [
     point(VIP + STRONG, "vip-i", {"plant.torque_scale": "1.25"}, [1.0, 0.9], [900, 1100]),
     point(CMA, "cmaes", {}, [0.0, 0.1], [21000, 20000]),
     point(CMA + STRONG, "cmaes", {"plant.torque_scale": "1.25"}, [0.3, 0.2], [9000, 9500]),
+    point(
+        ONE + STRONG, "vip-i", {"plant.torque_scale": "1.25", "plant.n_forces": "1"}, [1.0], [5e3]
+    ),
 ]
 COUNTS = {
     VIP + " label": counted(3, 2, 3),
     VIP + STRONG + " label": counted(16, 15),
     CMA + " label": counted(1, 1),
     CMA + STRONG + " label": counted(5, 4),
+    ONE + STRONG + " label": [{"balanced": 1, "of": 1, "which": [0]}],  # its twin not run
 }
 
 
@@ -58,8 +63,9 @@ def ctx(tmp_path, monkeypatch):
 
 
 def test_a_point_on_another_robot_is_known_by_its_logged_torque_scale():
-    assert [report_torque_scale.torque_scale(p) for p in POINTS] == [None, "1.25", None, "1.25"]
-    exp = Experiment("e", "c", POINTS)
+    scales = [report_torque_scale.torque_scale(p) for p in POINTS]
+    assert scales == [None, "1.25", None, "1.25", "1.25"]
+    exp = Experiment("e", "c", POINTS[:4])
     assert report_torque_scale.other_robot_labels(exp) == {
         VIP + STRONG + " label",
         CMA + STRONG + " label",
@@ -75,6 +81,8 @@ def test_each_stronger_robot_line_stands_beside_its_line_on_ours(tmp_path, monke
     assert f"| `{VIP + STRONG}` | x1.25 | 15.5 [15, 16] of 16 (2 trials) | 3 [2, 3] of 16" in text
     assert f"| `{CMA + STRONG}` | x1.25 | 4.5 [4, 5] of 16 (2 trials) | 1 [1, 1] of 16" in text
     assert "x1.25 against ours" in text and "stronger robot against ours" in text
+    # a line of 1 direction: in the table, of 1, not in the summary's row of 16
+    assert f"| `{ONE + STRONG}` | x1.25 | 1 [1, 1] of 1 (1 trial) | - |" in text
     (summary,) = c.rows
     assert summary["figure"] == "5b (robot)"
     assert summary["ours"].endswith(
