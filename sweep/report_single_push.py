@@ -288,8 +288,7 @@ def figure_5b_start(ctx: Context) -> str:
     ours += ": " + "; ".join(finals[i] for i in best)
     counts = exact_counts(ctx, "5b-start")
     top = [start_lines[i] for i in best]
-    other = other_robot_labels(exp)  # their own section (sweep.report_torque_scale)
-    ours_counts = {k: v for k, v in counts.items() if k not in other}
+    ours_counts = {k: v for k, v in counts.items() if k not in other_robot_labels(exp)}
     row(ctx, "5b (start)", "(not in the paper)", ours, best_count_check(ours_counts), top)
     header = ["line", "balanced at the end", "final cost", "trials", "budget", "CPU/trial"]
     text = (
@@ -318,9 +317,8 @@ def summary_lines(balanced: list[float], sixteen: list[bool]) -> tuple[list[int]
     """The summary row's lines: the indices of the ``SUMMARY_LINES`` lines with the highest
     final balanced fraction among those over Figure 5b's 16 directions on our robot
     (``sixteen``; all lines where none is), and the start of the row's text. A line of 1 or
-    4 directions balancing all of its own, or one on a robot with larger torque limits,
-    poses another task, so it does not stand for Figure 5b there; the section's table has
-    every line."""
+    4 directions, or on a robot with larger torque limits (its own section), poses another
+    task; the section's table has every line."""
     full = [i for i, s in enumerate(sixteen) if s] or list(range(len(balanced)))
     best = sorted(full, key=lambda i: -balanced[i])[:SUMMARY_LINES]
     text = "balanced at the end"
