@@ -134,7 +134,7 @@ def robot_section(ctx: Context) -> str:
             note="; each line's costs are at its own evaluation pushes, the same pushes on "
             "both robots",
             first="stronger robot",
-            second="ours",
+            second="our robot",
         )
     return text
 

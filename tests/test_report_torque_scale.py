@@ -80,7 +80,7 @@ def test_each_stronger_robot_line_stands_beside_its_line_on_ours(tmp_path, monke
     text = report_torque_scale.robot_section(c)
     assert f"| `{VIP + STRONG}` | x1.25 | 15.5 [15, 16] of 16 (2 trials) | 3 [2, 3] of 16" in text
     assert f"| `{CMA + STRONG}` | x1.25 | 4.5 [4, 5] of 16 (2 trials) | 1 [1, 1] of 16" in text
-    assert "x1.25 against ours" in text and "stronger robot against ours" in text
+    assert "x1.25 against ours" in text and "stronger robot against our robot" in text
     # a line of 1 direction: in the table, of 1, not in the summary's row of 16
     assert f"| `{ONE + STRONG}` | x1.25 | 1 [1, 1] of 1 (1 trial) | - |" in text
     (summary,) = c.rows
