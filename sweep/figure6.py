@@ -35,6 +35,7 @@ from plants.push_recovery import episode_cost
 from sweep import tracking
 from sweep.meshcat_html import aim_camera, play_in_turn
 from sweep.report_data import StoreReader
+from sweep.report_torque_scale import logged_torque_scale
 from sweep.strategies import draw_swap, swap_summary
 
 ROLE = "figure6"
@@ -71,7 +72,7 @@ def pick_trial(reader: StoreReader, experiment: str, learner: str = "vip-i"):
         params = parents[parent_id]
         if params.get("learner") != learner:
             continue
-        other = params.get("plant.torque_scale") not in (None, "None")
+        other = logged_torque_scale(params) is not None
         key = trial_rank(run.data.metrics, len(result["policy_means"]["contexts"]), other)
         if best is None or key < best[0]:
             best = (key, run, result)

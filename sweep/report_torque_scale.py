@@ -38,7 +38,12 @@ VIP = "VIP"  # the prefix of the VIP lines' names in the configs
 def torque_scale(point) -> str | None:
     """The ``torque_scale`` a sweep point's plant ran with, as logged; None: our robot (unset,
     or a scale of 1 at every joint)."""
-    value = point.param("plant.torque_scale")
+    return logged_torque_scale(point.params)
+
+
+def logged_torque_scale(params: dict) -> str | None:
+    """:func:`torque_scale` from a point's logged MLflow params."""
+    value = params.get("plant.torque_scale")
     if value in (None, "None"):
         return None
     read = yaml.safe_load(str(value))
