@@ -97,6 +97,12 @@
 # "1 direction torque x1.25", "1 direction no noise torque x1.25": the two 15,000-episode
 # "1 direction" lines on that robot: does it make one noisy direction learnable alone?
 # Each differs from its line on our robot in torque_scale alone.
+# "push hidden" (ours, a diagnostic of the context): the N 3000 line on the x1.25 robot with
+# budget.hide_context (vip.shown_contexts): VIP is shown zeros for the push, so it learns one
+# plan for all 16 pushes, as the one-plan CMA-ES baseline does, while the plant runs the real
+# pushes (the same draws). It differs from "N 3000 torque x1.25" in that alone: if it
+# balances as many as the contextual line, VIP does not use the push; if it balances as many
+# as one-plan CMA-ES (10 of 16), learning the 16 directions at once is what holds VIP back.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -247,3 +253,8 @@ variants:
     hyper: {init_action_var: 0.002}
     plant: {options: {n_forces: 1, force_noise: 0.0, torque_scale: 1.25}}
     sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}
+  VIP-I sigma2 0.002 one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}

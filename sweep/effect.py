@@ -23,6 +23,8 @@ def _signature(point: Point) -> str:
         budget.append(situations)
     if point.ramp_from is not None:
         budget += [point.ramp_from, point.ramp_episodes]
+    if point.hide_context:
+        budget.append("hide_context")
     return digest(
         {
             "learner": point.learner,

@@ -79,6 +79,9 @@ def validate(raw: dict, path="<config>", dry_run: bool = True) -> Config:
     if situations is not None:
         situations = check_int(path, "budget.situations_per_batch", situations, 1)
     ramp = {k: _budget_value(path, f"budget.{k}", k, budget[k]) for k in RAMP_KEYS if k in budget}
+    hide = _budget_value(
+        path, "budget.hide_context", "hide_context", budget.get("hide_context", False)
+    )
     checkpoint_every = budget.get("checkpoint_every")
     if checkpoint_every is not None:
         checkpoint_every = check_int(path, "budget.checkpoint_every", checkpoint_every, 1)
@@ -148,6 +151,7 @@ def validate(raw: dict, path="<config>", dry_run: bool = True) -> Config:
                         "situations_per_batch": situations,
                         **dict.fromkeys(RAMP_KEYS),
                         **ramp,
+                        "hide_context": hide,
                     },
                     assignment=assignment,
                     **common,
@@ -204,8 +208,12 @@ def select_variants(config: Config, names) -> Config:
 
 
 def _budget_value(path, key: str, sub: str, value):
-    """A budget value checked as ``sub`` wants: ``ramp_from`` a number in (0, 1], the rest
-    integers >= 1."""
+    """A budget value checked as ``sub`` wants: ``ramp_from`` a number in (0, 1],
+    ``hide_context`` true or false, the rest integers >= 1."""
+    if sub == "hide_context":
+        if not isinstance(value, bool):
+            raise ConfigError(path, key, value, "must be true or false")
+        return value
     if sub != "ramp_from":
         return check_int(path, key, value, 1)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value <= 1:
@@ -305,6 +313,7 @@ def _make_point(
         situations_per_batch=situations,
         ramp_from=budget["ramp_from"],
         ramp_episodes=budget["ramp_episodes"],
+        hide_context=budget["hide_context"],
     )
 
 

@@ -16,6 +16,11 @@ Decisions:
   sections (the summary's best lines, the 90 % check, the directions beside the oracle,
   the context per push size) count only the lines on our robot
   (:func:`other_robot_labels`); the section's own table lists every line.
+- A line named "<a line> push hidden torque x<k>" (``budget.hide_context``,
+  :func:`vip.shown_contexts`) is set beside the same line with the push shown, on the same
+  robot ("<a line> torque x<k>"), and beside the one-plan CMA-ES line on that robot: does VIP
+  use the push, and does VIP learning one plan match the peer that learns one plan? It has
+  no line on our robot.
 - The summary row "5b (robot)" applies the issue's check (>= 90 % of the 16 counted) to the
   VIP lines on the other robot. It is not Figure 5b's check: the paper's robot is neither
   ours nor this one, whose limits are ours scaled, not a human's measured.
@@ -33,6 +38,8 @@ from sweep.report_robots import TARGET, count_text, counted_fraction, cpu_text, 
 N_DIRECTIONS = 16  # Figure 5b's nominal pushes
 MARKER = " torque x"  # how the configs name a line on the robot with scaled limits
 VIP = "VIP"  # the prefix of the VIP lines' names in the configs
+HIDDEN = " push hidden"  # how the configs name a line with the push hidden from the learner
+ONE_PLAN = "cmaes"  # the learner of the one-plan baseline (learns no pi(w | s0))
 
 
 def torque_scale(point) -> str | None:
@@ -66,7 +73,7 @@ def robot_section(ctx: Context) -> str:
         return ""
     counts = exact_counts(ctx, "5b-start")
     by_variant = exp.by_variant()
-    rows, ours, pairs, vip_counts, lines = [], [], [], [], []
+    rows, ours, pairs, vip_counts, lines, hidden = [], [], [], [], [], []
     for variant, points in by_variant.items():
         scale = torque_scale(points[0])
         cost = line(variant, points, "cost")
@@ -93,6 +100,8 @@ def robot_section(ctx: Context) -> str:
         )
         if twin_cost is not None:
             pairs.append((f"x{scale} against ours", cost, twin_cost))
+        if HIDDEN in variant:
+            hidden += _hidden_pairs(variant, cost, by_variant, scale)
         if own and own[0]["of"] != N_DIRECTIONS:
             continue  # a line of fewer directions: the table's, not the summary's
         lines.append(cost)
@@ -130,8 +139,12 @@ def robot_section(ctx: Context) -> str:
         "most pushes still need a strategy (`tests/test_four_link.py`). Counted: the final "
         "policy mean at each of the 16 nominal pushes (`vip-sweep figure6 --figure "
         '5b-start`), median [min, max] over trials, of 16, or of 1 for a "1 direction" line '
-        "(the summary's row has the lines of 16 only). The report's other Figure 5b-start "
-        "rows and sections count only the lines on our robot.\n\n" + table(header, rows)
+        '(the summary\'s row has the lines of 16 only). A "push hidden" line is VIP shown '
+        "zeros for the push (`budget.hide_context`): one plan for all 16 pushes, learned by "
+        "VIP; it has no line on our robot and is set beside the same line with the push "
+        "shown and beside one-plan CMA-ES on its robot (the second test below). The "
+        "report's other Figure 5b-start rows and sections count only the lines on our "
+        "robot.\n\n" + table(header, rows)
     )
     if pairs:
         text += "\n\n" + report_stats.how_sure_text(
@@ -141,7 +154,37 @@ def robot_section(ctx: Context) -> str:
             first="stronger robot",
             second="our robot",
         )
+    if hidden:
+        text += "\n\n" + report_stats.how_sure_text(
+            hidden,
+            note="; the same robot, pushes and draws on both sides",
+            first="push hidden",
+            second="the other line",
+        )
     return text
+
+
+def _hidden_pairs(variant: str, cost, by_variant: dict, scale: str) -> list:
+    """A "push hidden" line against the same line with the push shown, and against each
+    one-plan CMA-ES line of the 16 directions (no ramp), all on its robot (where they have
+    trials)."""
+    out = []
+    others = [("hidden against shown", variant.replace(HIDDEN, "", 1))]
+    for other, points in by_variant.items():
+        params = points[0].params
+        if (
+            points[0].learner == ONE_PLAN
+            and torque_scale(points[0]) == scale
+            and params.get("plant.n_forces") in (None, "16")
+            and params.get("ramp_from") is None
+        ):
+            others.append(("VIP one plan against CMA-ES one plan", other))
+    for name, other in others:
+        points = by_variant.get(other)
+        other_cost = None if points is None else line(other, points, "cost")
+        if other_cost is not None:
+            out.append((f"{name} (x{scale})", cost, other_cost))
+    return out
 
 
 def _median(rows: list[dict]) -> float:

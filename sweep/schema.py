@@ -53,9 +53,11 @@ LEARNER_KEYS = {"name", "projection", "hyper"}
 VARIANT_KEYS = {"learner", "projection", "hyper", "plant", "sweep"}
 # ramp_from, ramp_episodes: the curriculum of vip.run_experiment (ours), both or neither
 RAMP_KEYS = ("ramp_from", "ramp_episodes")
-BUDGET_KEYS = {"episodes", "batch_size", "situations_per_batch", "checkpoint_every", *RAMP_KEYS}
+# hide_context: the learner sees zeros for the situations (vip.shown_contexts, ours)
+RUN_KEYS = ("episodes", "batch_size", "situations_per_batch", "hide_context", *RAMP_KEYS)
+BUDGET_KEYS = {*RUN_KEYS, "checkpoint_every"}
 # checkpoint_every is per config, not swept
-SWEEP_BUDGET_KEYS = {"episodes", "batch_size", "situations_per_batch", *RAMP_KEYS}
+SWEEP_BUDGET_KEYS = set(RUN_KEYS)
 EVAL_KEYS = {"every", "n_eval"}
 RAY_KEYS = {"max_retries", "trial_cpus"}
 OUTPUT_KEYS = {"plot", "table"}
@@ -83,11 +85,14 @@ class Point:
     # the training situations' scale from ramp_from to 1 by ramp_episodes; None: no ramp
     ramp_from: float | None = None
     ramp_episodes: int | None = None
+    # the learner is shown zeros for the situations (vip.shown_contexts); False: shown them
+    hide_context: bool = False
 
     def spec(self) -> dict:
         """What a trial is run from (apart from its seed), as plain data.
 
-        ``situations_per_batch`` and the ramp enter only where they are set, so the points
+        ``situations_per_batch``, the ramp and ``hide_context`` enter only where they are
+        set, so the points
         (and keys) of every config written before them stay what they were.
         """
         out = {
@@ -104,6 +109,8 @@ class Point:
             out["situations_per_batch"] = self.situations_per_batch
         if self.ramp_from is not None:
             out["ramp_from"], out["ramp_episodes"] = self.ramp_from, self.ramp_episodes
+        if self.hide_context:
+            out["hide_context"] = True
         return out
 
     def resolved(self) -> dict:

@@ -35,6 +35,7 @@ STRUCTURE = (
     "situations_per_batch",  # absent (one situation an episode) in stores before it
     "ramp_from",  # absent (no ramp) in stores before it
     "ramp_episodes",
+    "hide_context",  # absent (shown) in stores before it
     "eval_every",
     "n_eval",
     "seed",

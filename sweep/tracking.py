@@ -244,6 +244,8 @@ def point_params(config, point) -> dict:
         params["situations_per_batch"] = point.situations_per_batch
     if point.ramp_from is not None:
         params["ramp_from"], params["ramp_episodes"] = point.ramp_from, point.ramp_episodes
+    if point.hide_context:
+        params["hide_context"] = True
     if point.learner in ("vip-i", "vip-m"):
         params["projection"] = point.learner[-1].upper()
     params.update(full_hyper(point.learner, point.hyper))

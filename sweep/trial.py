@@ -104,6 +104,7 @@ def run_trial(
             situations_per_batch=spec.get("situations_per_batch"),
             ramp_from=spec.get("ramp_from"),
             ramp_episodes=spec.get("ramp_episodes"),
+            hide_context=spec.get("hide_context", False),
             eval_every=spec["eval_every"],
             n_eval=spec["n_eval"],
             seed=seeds["env_seed"],
@@ -113,7 +114,10 @@ def run_trial(
             resume=resume,
         )
         policies = final_policy_means(
-            learner, plant, vip.evaluation_contexts(plant, spec["n_eval"], seeds["env_seed"])
+            learner,
+            plant,
+            vip.evaluation_contexts(plant, spec["n_eval"], seeds["env_seed"]),
+            hide_context=spec.get("hide_context", False),
         )
     finally:
         close = getattr(plant, "close", None)
@@ -139,7 +143,7 @@ def run_trial(
     return out
 
 
-def final_policy_means(learner, plant, eval_contexts=None) -> dict | None:
+def final_policy_means(learner, plant, eval_contexts=None, hide_context=False) -> dict | None:
     """The learned policy's mean at each of the plant's fixed situations, or else at the
     run's evaluation situations; ``kind`` says which.
 
@@ -163,7 +167,8 @@ def final_policy_means(learner, plant, eval_contexts=None) -> dict | None:
     tempering halvings in an iteration), enough for 0.3 % at a push on the edge of a fall.
     The sequential and batched computations are two rounding paths, so they could differ.
     Only where the batch fails (a singular covariance) are the situations computed one by
-    one, so that one failure keeps the others.
+    one, so that one failure keeps the others. ``hide_context``: the learner is asked at
+    :func:`vip.shown_contexts` (the run's own view), the real situations are kept.
     """
     forces = getattr(getattr(plant, "local", plant), "forces", None)
     kind = "forces" if forces is not None else "evaluation"
@@ -172,16 +177,17 @@ def final_policy_means(learner, plant, eval_contexts=None) -> dict | None:
     if forces is None:
         return None
     forces = np.asarray(forces, dtype=float)
+    shown = vip.shown_contexts(forces, hide_context)
     try:
-        means = np.clip(learner.policies(forces)[0], 0.0, 1.0).tolist()
+        means = np.clip(learner.policies(shown)[0], 0.0, 1.0).tolist()
         return {"contexts": forces.tolist(), "means": means, "errors": {}, "kind": kind}
     except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
         log.warning("batched policies failed (%s: %s): one situation at a time",
                     type(exc).__name__, exc)  # fmt: skip
     means, errors = [], {}
-    for i, f in enumerate(forces):
+    for i, s in enumerate(shown):
         try:
-            means.append(np.clip(learner.policy(f)[0], 0.0, 1.0).tolist())
+            means.append(np.clip(learner.policy(s)[0], 0.0, 1.0).tolist())
         except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
             # the curve is done and must not be lost to one failed policy computation
             log.warning("policy at situation %d failed: %s: %s", i, type(exc).__name__, exc)

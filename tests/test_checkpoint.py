@@ -268,3 +268,22 @@ def test_a_ramped_run_resumes_bitwise_and_the_ramp_is_part_of_the_run():
     state = pickle.loads(saved[0])
     with pytest.raises(ValueError, match="ramp_from"):
         vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **RUN)
+
+
+def test_a_run_with_the_context_hidden_resumes_bitwise_and_only_as_such():
+    run = {**RUN, "hide_context": True}
+    reference = vip.run_experiment(make("rwr"), plants.make("cannon"), **run)
+    saved = []
+    vip.run_experiment(
+        make("rwr"),
+        plants.make("cannon"),
+        checkpoint_every=20,
+        checkpoint=lambda state: saved.append(pickle.dumps(state)),
+        **run,
+    )
+    state = pickle.loads(saved[0])
+    resumed = vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **run)
+    assert curve_data(resumed) == curve_data(reference)
+    state = pickle.loads(saved[0])
+    with pytest.raises(ValueError, match="hide_context"):
+        vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **RUN)

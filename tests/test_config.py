@@ -115,6 +115,24 @@ def test_the_ramp_is_part_of_the_point_only_where_set_and_a_half_ramp_names_its_
         cfg.load(write(tmp_path, with_(budget__ramp_from=0, budget__ramp_episodes=10)))
 
 
+def test_a_hidden_context_is_part_of_the_point_only_where_set_and_must_be_a_bool(tmp_path):
+    plain = cfg.load(write(tmp_path, with_()))
+    assert "hide_context" not in plain.points[0].spec() and not plain.points[0].hide_context
+    hidden = cfg.load(write(tmp_path, with_(budget__hide_context=True)))
+    assert hidden.points[0].spec()["hide_context"] is True
+    assert hidden.point_key(hidden.points[0]) != plain.point_key(plain.points[0])
+    swept = cfg.load(write(tmp_path, with_(sweep={"budget.hide_context": [False, True]})))
+    assert [p.hide_context for p in swept.points] == [False, True]
+    assert swept.point_key(swept.points[0]) == plain.point_key(plain.points[0])
+    assert swept.point_key(swept.points[1]) == hidden.point_key(hidden.points[0])
+    assert not swept.warnings  # the two points run differently
+    path = write(tmp_path, with_(sweep={"budget.hide_context": ["yes"]}))
+    with pytest.raises(cfg.ConfigError) as err:
+        cfg.load(path)
+    assert err.value.key == "sweep.budget.hide_context" and "true or false" in err.value.reason
+    assert str(path) in str(err.value) and "yes" in str(err.value)
+
+
 def test_a_plant_option_added_later_is_part_of_the_point_only_where_set(tmp_path):
     """``torque_scale`` (plants' ``added_later``): unset, a 4-link point's key is what it was
     before the option existed; set, it is another point; a bad value stops the load naming

@@ -156,3 +156,47 @@ def test_ramp_scales_the_training_situations_and_not_the_evaluation():
 def test_a_bad_ramp_is_refused(ramp, match):
     with pytest.raises(ValueError, match=match):
         vip.run_experiment(None, plants.make("cannon"), 10, **ramp)
+
+
+def test_a_hidden_context_shows_the_learner_zeros_and_the_plant_the_real_situations():
+    """``hide_context`` (ours, the diagnostic "does the learner use the situation?"): VIP is
+    asked, told and evaluated at zeros, the plant runs the situations of the run that shows
+    them (the same draws), and VIP learns one plan for every situation."""
+    np.testing.assert_array_equal(vip.shown_contexts([[1.0, 2.0]], True), [[0.0, 0.0]])
+    np.testing.assert_array_equal(vip.shown_contexts([[1.0, 2.0]]), [[1.0, 2.0]])
+    plant = plants.make("cannon")
+    told, simulated = [], []
+
+    class Recording(VIP):
+        def tell(self, contexts, params, costs):
+            told.append(np.array(contexts))
+            super().tell(contexts, params, costs)
+
+    def run(hide):
+        told.clear()
+        simulated.clear()
+        learner = Recording(context_dim=2, param_dim=2, seed=0, n_act=3)
+        original = plant.evaluate
+
+        def evaluate(contexts, params):
+            simulated.append(np.array(contexts))
+            return original(contexts, params)
+
+        plant.evaluate = evaluate
+        try:
+            curve = vip.run_experiment(
+                learner, plant, 60, batch_size=10, eval_every=30, n_eval=4, hide_context=hide
+            )
+        finally:
+            del plant.evaluate
+        return learner, curve, [t.copy() for t in told], [s.copy() for s in simulated]
+
+    shown_learner, shown_curve, shown_told, shown_sim = run(False)
+    learner, curve, hidden_told, hidden_sim = run(True)
+    assert all(not t.any() for t in hidden_told) and any(t.any() for t in shown_told)
+    for a, b in zip(shown_sim, hidden_sim, strict=True):
+        np.testing.assert_array_equal(a, b)  # the plant's situations do not change
+    assert not np.array_equal(curve.cost, shown_curve.cost)
+    means = learner.policies(np.zeros((3, 2)))[0]  # one problem thrice: equal but for rounding
+    np.testing.assert_allclose(means, np.repeat(means[:1], 3, axis=0), rtol=1e-12)
+    assert np.isfinite(curve.cost).all()

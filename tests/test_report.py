@@ -503,6 +503,32 @@ def test_the_kept_plans_are_the_evaluated_plans_bit_for_bit():
     assert float(np.mean(replay.cost)) == result["curve"]["cost"][-1]
 
 
+def test_with_the_context_hidden_the_kept_plans_are_one_plan_at_the_real_situations():
+    """``hide_context``: the kept means are asked at zeros, as the evaluation asks, and kept
+    beside the real situations, so re-simulating them gives the recorded cost."""
+    import plants
+    from sweep.trial import run_trial, trial_seeds
+
+    spec = {
+        "learner": "vip-i",
+        "hyper": {"n_act": 5, "P_z": 10, "N": 300},
+        "plant": "cannon",
+        "plant_options": {},
+        "episodes": 60,
+        "batch_size": 10,
+        "eval_every": 30,
+        "n_eval": 8,
+        "hide_context": True,
+    }
+    result = run_trial(spec, trial_seeds(3, 1))
+    kept = result["policy_means"]
+    means, contexts = np.asarray(kept["means"]), np.asarray(kept["contexts"])
+    assert np.ptp(contexts, axis=0).min() > 0  # the real, varied situations
+    np.testing.assert_allclose(means, np.repeat(means[:1], len(means), axis=0), rtol=1e-12)
+    replay = plants.make("cannon").evaluate(contexts, means)
+    assert float(np.mean(replay.cost)) == result["curve"]["cost"][-1]
+
+
 def test_figures_1_and_2_go_through_the_store_into_the_report(store, tmp_path):
     from sweep.density_figures import figures
 

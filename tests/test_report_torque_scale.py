@@ -107,3 +107,26 @@ def test_our_robots_rows_and_checks_leave_the_stronger_robot_out(tmp_path, monke
     assert f"{VIP + STRONG}, stiff start" in text  # the section's table has every line
     names = [e.name for e in report_context.entries(c)]
     assert names == [VIP, CMA]
+
+
+def test_a_line_with_the_push_hidden_stands_beside_the_shown_line_and_one_plan_cma_es(
+    tmp_path, monkeypatch
+):
+    """ "push hidden" (``budget.hide_context``): no line on our robot; the how-sure table sets
+    it beside the same line with the push shown and beside one-plan CMA-ES, on its robot."""
+    hidden = VIP + " push hidden" + STRONG
+    params = {"plant.torque_scale": "1.25", "hide_context": "True"}
+    extra = point(hidden, "vip-i", params, [0.6, 0.7], [8000, 8500])
+    monkeypatch.setattr(report_torque_scale, "exact_counts", lambda ctx, key="5b": {
+        **COUNTS, hidden + " label": counted(10, 11)})  # fmt: skip
+    exp = Experiment("fig5b-four-link-start", "c", [*POINTS, extra])
+    c = Context(reader=Reader(exp), out=tmp_path, png_dir="")
+    text = report_torque_scale.robot_section(c)
+    assert f"| `{hidden}` | x1.25 | 10.5 [10, 11] of 16 (2 trials) | - |" in text
+    assert "push hidden against the other line" in text
+    shown = text.split("hidden against shown (x1.25)", 1)[1].split("\n", 1)[0]
+    assert f"`{hidden}` 8.25e+03 (2)" in shown and f"`{VIP + STRONG}` 1e+03 (2)" in shown
+    plan = text.split("VIP one plan against CMA-ES one plan (x1.25)", 1)[1].split("\n", 1)[0]
+    assert f"`{CMA + STRONG}` 9.25e+03 (2)" in plan
+    assert CMA + " " not in plan.replace(CMA + STRONG, "")  # not the line on our robot
+    assert f"{hidden}: 10.5 (2) vs -" in c.rows[0]["ours"]

@@ -21,7 +21,7 @@ import importlib
 
 from vip import params
 from vip.base import Learner
-from vip.experiment import LearningCurve, evaluation_contexts, run_experiment
+from vip.experiment import LearningCurve, evaluation_contexts, run_experiment, shown_contexts
 
 __version__ = "0.1.0"
 
@@ -90,4 +90,5 @@ __all__ = [
     "resolve_hyper",
     "evaluation_contexts",
     "run_experiment",
+    "shown_contexts",
 ]

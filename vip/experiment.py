@@ -67,6 +67,21 @@ def ramp_scale(done: int, ramp_from: float | None, ramp_episodes: int | None) ->
     return ramp_from + (1.0 - ramp_from) * min(1.0, done / ramp_episodes)
 
 
+def shown_contexts(contexts, hide_context: bool = False) -> np.ndarray:
+    """What the learner is told of the situations (ours, a diagnostic, not in the paper).
+
+    ``hide_context`` False (the default): the situations themselves. True: zeros of the same
+    shape, so a contextual learner sees one constant situation and learns one plan for all
+    of them, while the plant still simulates the real ones. Decision: zeros, not the box's
+    centre or a dropped dimension, so the learner keeps its context dimension and every
+    learner runs unchanged (VIP's standardisation keeps a constant dimension at scale 1,
+    ``vip.vip_learner.standardise``); it answers "does the learner use the situation?"
+    with the learner, the budget and the draws all else equal.
+    """
+    contexts = np.asarray(contexts, dtype=float)
+    return np.zeros_like(contexts) if hide_context else contexts
+
+
 def batch_situations(plant, n: int, situations: int | None, rng: np.random.Generator):
     """The ``n`` situations of one training batch (:func:`run_experiment`).
 
@@ -82,12 +97,12 @@ def batch_situations(plant, n: int, situations: int | None, rng: np.random.Gener
     return np.repeat(drawn, -(-n // drawn.shape[0]), axis=0)[:n]
 
 
-def evaluate_policy_mean(learner, plant, contexts: np.ndarray):
+def evaluate_policy_mean(learner, plant, contexts: np.ndarray, hide_context: bool = False):
     """Evaluate the mean of ``pi(w | s0)`` (clipped to [0, 1]) at each of ``contexts``.
 
     The policies come from the learner's batched ``policies`` (one problem for all 20
-    evaluation situations of Section 5, for VIP)."""
-    means = np.clip(learner.policies(contexts)[0], 0.0, 1.0)
+    evaluation situations of Section 5, for VIP), asked at :func:`shown_contexts`."""
+    means = np.clip(learner.policies(shown_contexts(contexts, hide_context))[0], 0.0, 1.0)
     return plant.evaluate(contexts, means)
 
 
@@ -107,6 +122,7 @@ def run_experiment(
     resume: dict | None = None,
     ramp_from: float | None = None,
     ramp_episodes: int | None = None,
+    hide_context: bool = False,
 ) -> LearningCurve:
     """Run ``n_episodes`` episodes in batches of ``batch_size`` episodes.
 
@@ -124,6 +140,10 @@ def run_experiment(
     are scaled by :func:`ramp_scale`, from ``ramp_from`` at the start to 1 at
     ``ramp_episodes``; the evaluation situations are not, so the curve always measures the
     task itself. Both or neither; the random draws are those of the unramped run.
+
+    ``hide_context`` (ours, a diagnostic): the learner is asked, told and evaluated at
+    :func:`shown_contexts` (zeros) while the plant runs the real situations; the random
+    draws are those of the run that shows them.
 
     Training situations come from ``plant.sample_contexts`` with a generator seeded by
     ``seed``; the ``n_eval`` evaluation situations are drawn once from an independent
@@ -178,6 +198,7 @@ def run_experiment(
         given["seed"] = seed
         given["situations_per_batch"] = situations_per_batch
         given["ramp_from"], given["ramp_episodes"] = ramp_from, ramp_episodes
+        given["hide_context"] = hide_context or None  # snapshots before the key: shown
         for key, value in given.items():
             if resume.get(key) != value:  # snapshots before the key have None
                 raise ValueError(
@@ -200,7 +221,7 @@ def run_experiment(
     next_checkpoint = (done // checkpoint_every + 1) * checkpoint_every if checkpoint else None
 
     def evaluate(done: int) -> None:
-        result = evaluate_policy_mean(learner, plant, eval_contexts)
+        result = evaluate_policy_mean(learner, plant, eval_contexts, hide_context)
         episodes.append(done)
         costs.append(float(np.mean(result.cost)))
         for name, values in result.metrics.items():
@@ -217,9 +238,10 @@ def run_experiment(
         contexts = batch_situations(plant, n, situations_per_batch, train_rng)
         if ramp_from is not None:
             contexts = ramp_scale(done, ramp_from, ramp_episodes) * np.asarray(contexts)
-        params = learner.ask(contexts)
+        shown = shown_contexts(contexts, hide_context)
+        params = learner.ask(shown)
         result = plant.evaluate(contexts, params)
-        learner.tell(contexts, params, result.cost)
+        learner.tell(shown, params, result.cost)
         train_costs.extend(np.asarray(result.cost, dtype=float).tolist())
         done += n
         if done >= next_eval or done == n_episodes:
@@ -246,6 +268,7 @@ def run_experiment(
                     "situations_per_batch": situations_per_batch,
                     "ramp_from": ramp_from,
                     "ramp_episodes": ramp_episodes,
+                    "hide_context": hide_context or None,
                     "eval_every": eval_every,
                     "seed": seed,
                 }
