@@ -14,6 +14,10 @@ import plants
 import vip
 from sweep.schema import Point, digest
 
+# learners of one plan, which ignore the situations (vip.cmaes: "inherently unaware of the
+# state s0"), so hiding them from the learner (budget.hide_context) cannot change a trial
+ONE_PLAN_LEARNERS = {"cmaes"}
+
 
 def _signature(point: Point) -> str:
     # as many situations as episodes a batch is the per-episode draw (vip.batch_situations)
@@ -23,7 +27,7 @@ def _signature(point: Point) -> str:
         budget.append(situations)
     if point.ramp_from is not None:
         budget += [point.ramp_from, point.ramp_episodes]
-    if point.hide_context:
+    if point.hide_context and point.learner not in ONE_PLAN_LEARNERS:
         budget.append("hide_context")
     return digest(
         {
@@ -38,6 +42,8 @@ def _signature(point: Point) -> str:
 
 
 def _reason(point: Point, key: str) -> str:
+    if key == "budget.hide_context":
+        return f"{point.learner} learns one plan and ignores the situations"
     decl = vip.learner_class(point.learner).parameters.get(key)
     if decl is not None and decl.only_if is not None:
         other, wanted = decl.only_if

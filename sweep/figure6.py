@@ -35,7 +35,7 @@ from plants.push_recovery import episode_cost
 from sweep import tracking
 from sweep.meshcat_html import aim_camera, play_in_turn
 from sweep.report_data import StoreReader
-from sweep.report_torque_scale import logged_torque_scale
+from sweep.report_torque_scale import set_apart
 from sweep.strategies import draw_swap, swap_summary
 
 ROLE = "figure6"
@@ -72,7 +72,7 @@ def pick_trial(reader: StoreReader, experiment: str, learner: str = "vip-i"):
         params = parents[parent_id]
         if params.get("learner") != learner:
             continue
-        other = logged_torque_scale(params) is not None
+        other = set_apart(params)
         key = trial_rank(run.data.metrics, len(result["policy_means"]["contexts"]), other)
         if best is None or key < best[0]:
             best = (key, run, result)
@@ -81,14 +81,15 @@ def pick_trial(reader: StoreReader, experiment: str, learner: str = "vip-i"):
     return best[1], best[2]
 
 
-def trial_rank(metrics: dict, n_pushes: int, other_robot: bool = False) -> tuple:
-    """Sort key of :func:`pick_trial`, best first: our robot before one with scaled torque
-    limits (``torque_scale``, a diagnostic of ``four_link_fig5b_start``: Figure 6 is of our
-    robot), then the most nominal pushes (Figure 6 shows the strategies for several
-    directions, so a line that learned 1 or 4 of them comes after the lines of 16), then the
-    highest final success, then the lowest final cost."""
+def trial_rank(metrics: dict, n_pushes: int, other_task: bool = False) -> tuple:
+    """Sort key of :func:`pick_trial`, best first: Figure 5b's task before another
+    (``other_task``: scaled torque limits or the push hidden from the learner, diagnostics of
+    ``four_link_fig5b_start``, :func:`sweep.report_torque_scale.set_apart`; Figure 6 shows
+    VIP's ``pi(w | s0)`` on our robot), then the most nominal pushes (Figure 6 shows the
+    strategies for several directions, so a line that learned 1 or 4 of them comes after the
+    lines of 16), then the highest final success, then the lowest final cost."""
     success, cost = metrics.get("final_success", 0.0), metrics.get("final_cost", np.inf)
-    return (bool(other_robot), -n_pushes, -success, cost)
+    return (bool(other_task), -n_pushes, -success, cost)
 
 
 def pick_pushes(contexts: np.ndarray, n: int) -> list[int]:

@@ -12,7 +12,8 @@ Decisions:
 
 - Only lines over the 16 directions with Figure 5b's +-2.5 N s noise on our robot are set
   side by side: the "no noise", "4 directions", "1 direction" and "torque x" lines pose
-  another task.
+  another task, and a line with the push hidden from VIP (``budget.hide_context``) is not
+  contextual (:func:`sweep.report_torque_scale.set_apart`).
 - "Best contextual" is the line with the most pushes counted (median over its trials), then
   the lowest median final cost, among all contextual lines at that push size (VIP's
   settings and the peers). Choosing after the fact among several lines favours the
@@ -37,7 +38,7 @@ from sweep import report_stats
 from sweep.report_directions import N_DIRECTIONS
 from sweep.report_lines import Context, Line, line, n_trials, num, row, table
 from sweep.report_robots import exact_counts
-from sweep.report_torque_scale import torque_scale
+from sweep.report_torque_scale import set_apart
 
 ONE_PLAN = "cmaes"  # the learner that ignores the context
 WANTED = ("n_forces", "force_noise", "force_norm")  # the push options the section reads
@@ -107,7 +108,7 @@ def entries(ctx: Context) -> list[Entry]:
         figure_5b_task = (
             options["n_forces"] == N_DIRECTIONS
             and options["force_noise"] == noise
-            and torque_scale(p0) is None
+            and not set_apart(p0.params)
         )
         if not figure_5b_task or cost is None or not rows:
             continue

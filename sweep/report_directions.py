@@ -28,7 +28,7 @@ from scipy import stats
 
 from sweep.report_lines import Context, num, table
 from sweep.report_robots import exact_counts
-from sweep.report_torque_scale import other_robot_labels
+from sweep.report_torque_scale import set_apart_labels
 
 FEASIBILITY = "feasibility_four_link.json"
 N_DIRECTIONS = 16
@@ -77,7 +77,7 @@ def balanced_share(listed: dict[str, list[dict]]) -> np.ndarray:
 def directions_section(ctx: Context, feasibility_dir) -> str:
     """The per-direction table; empty if Figure 5b-start or the oracle's file is missing."""
     oracle = oracle_pushes(feasibility_dir)
-    other = other_robot_labels(ctx.exp("5b-start"))  # the oracle's robot is ours
+    other = set_apart_labels(ctx.exp("5b-start"))  # the oracle's robot and task are ours
     counts = {k: v for k, v in exact_counts(ctx, "5b-start").items() if k not in other}
     listed, at_zero = listed_lines(counts)
     if oracle is None or not listed:

@@ -22,7 +22,7 @@ import numpy as np
 
 from sweep.report_lines import Context, num, table
 from sweep.report_robots import figure6_artifacts
-from sweep.report_torque_scale import other_robot_labels
+from sweep.report_torque_scale import set_apart_labels
 
 PAPER = "different strategies for different forces"
 SOURCES = {
@@ -170,7 +170,7 @@ def figure_6(ctx: Context) -> str:
             )
             verdict = "yes" if own_beats(swap, "held_out") else "**no**"
             checks.append(f"own plans beat one plan for all, held out ({where}): {verdict}")
-        other = other_robot_labels(ctx.exp(key))  # Figure 6 is of our robot
+        other = set_apart_labels(ctx.exp(key))  # Figure 6 is of our robot, push shown
         for label, rows in summary.get("swap_by_trial", {}).items():
             if label in other:
                 continue

@@ -156,6 +156,8 @@ def line(name: str, points, series: str) -> Line | None:
     ramp_from = p0.param("ramp_from")
     if ramp_from is not None:  # the curriculum of vip.run_experiment
         notes.append(f"situations scaled from {ramp_from} to 1 by {p0.param('ramp_episodes')} ep")
+    if str(p0.param("hide_context")) == "True":  # vip.shown_contexts: one plan for all
+        notes.append("situations hidden from the learner")
     if notes:
         budget += f" ({'; '.join(notes)})"
     seconds = float(np.median([s for p in points for s in p.seconds] or [np.nan]))

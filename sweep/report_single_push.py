@@ -23,7 +23,7 @@ from sweep.report_context import plant_options
 from sweep.report_directions import N_DIRECTIONS
 from sweep.report_lines import Context, line, n_trials, num, row, table, unfinished_text, yes
 from sweep.report_robots import TARGET, counted_fraction, counts_table, cpu_text, exact_counts
-from sweep.report_torque_scale import other_robot_labels, torque_scale
+from sweep.report_torque_scale import set_apart, set_apart_labels
 
 
 def _rows(exp) -> list[list[str]]:
@@ -237,9 +237,9 @@ START_NOTE = (
     "(`budget.ramp_from`, `budget.ramp_episodes`; the noise is scaled with the push); its "
     'evaluations and counts are at 25 N s throughout. "CMA-ES sigma0 0.0447 ramp 15-25 N s" '
     'is the one-plan baseline with the same ramp. "torque x1.25" (ours, a diagnostic of '
-    "the robot): the line on a robot with 1.25 times our torque limits (`torque_scale`); "
-    "its own section below sets it beside its line on our robot, and the summary's rows and "
-    "checks of this section leave it out."
+    "the robot): the line on a robot with 1.25 times our torque limits (`torque_scale`), "
+    '"push hidden" VIP shown zeros for the push (`budget.hide_context`): their section below '
+    "sets them beside their twins; this section's summary rows and checks leave them out."
 )
 
 
@@ -266,7 +266,7 @@ def figure_5b_start(ctx: Context) -> str:
         finals.append(f"{variant} {s.final_text}")
         start_lines.append(s)
         n_forces = plant_options(points[0])["n_forces"]
-        sixteen.append(n_forces == N_DIRECTIONS and torque_scale(points[0]) is None)
+        sixteen.append(n_forces == N_DIRECTIONS and not set_apart(points[0].params))
         cost_lines[variant] = c
         old = base_variants.get(variant)
         s0 = None if old is None else line(f"{variant}, default start", old, "success")
@@ -288,7 +288,7 @@ def figure_5b_start(ctx: Context) -> str:
     ours += ": " + "; ".join(finals[i] for i in best)
     counts = exact_counts(ctx, "5b-start")
     top = [start_lines[i] for i in best]
-    ours_counts = {k: v for k, v in counts.items() if k not in other_robot_labels(exp)}
+    ours_counts = {k: v for k, v in counts.items() if k not in set_apart_labels(exp)}
     row(ctx, "5b (start)", "(not in the paper)", ours, best_count_check(ours_counts), top)
     header = ["line", "balanced at the end", "final cost", "trials", "budget", "CPU/trial"]
     text = (

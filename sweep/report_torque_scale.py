@@ -12,18 +12,24 @@ Decisions:
 
 - A line is on another robot where its sweep point logged ``plant.torque_scale`` (any value
   but None); its twin is the line named by what comes before " torque x".
-- Such lines pose another task, so the report's other Figure 5b-start rows, checks and
-  sections (the summary's best lines, the 90 % check, the directions beside the oracle,
-  the context per push size) count only the lines on our robot
-  (:func:`other_robot_labels`); the section's own table lists every line.
-- A line named "<a line> push hidden torque x<k>" (``budget.hide_context``,
-  :func:`vip.shown_contexts`) is set beside the same line with the push shown, on the same
-  robot ("<a line> torque x<k>"), and beside the one-plan CMA-ES line on that robot: does VIP
-  use the push, and does VIP learning one plan match the peer that learns one plan? It has
-  no line on our robot.
+- A line with the push hidden from its learner (``budget.hide_context``, logged as the param
+  ``hide_context``; :func:`vip.shown_contexts`) learns one plan for all pushes, not
+  Figure 5b's ``pi(w | s0)``.
+- Both pose another task, so the report's other Figure 5b-start rows, checks and sections
+  (the summary's best lines, the 90 % check, the directions beside the oracle, the context
+  per push size, Figure 6) count only the lines on our robot with the push shown
+  (:func:`set_apart`); the section's own table lists every line on another robot.
+- A line with the push hidden (named "<a line> push hidden torque x<k>") is set beside the
+  same line with the push shown on the same robot (the name without " push hidden": the
+  same training draws), and beside each one-plan CMA-ES line with the same plant options
+  and no ramp (the same evaluation pushes; CMA-ES draws 30 pushes a batch, as on our
+  robot): does VIP use the push, and does VIP learning one plan match the peer that learns
+  one plan? It has no line on our robot.
 - The summary row "5b (robot)" applies the issue's check (>= 90 % of the 16 counted) to the
-  VIP lines on the other robot. It is not Figure 5b's check: the paper's robot is neither
-  ours nor this one, whose limits are ours scaled, not a human's measured.
+  VIP lines on the other robot with the push shown; a line with the push hidden is listed
+  in the row as such and left out of the check, which is about ``pi(w | s0)``. It is not
+  Figure 5b's check: the paper's robot is neither ours nor this one, whose limits are ours
+  scaled, not a human's measured.
 """
 
 from __future__ import annotations
@@ -58,11 +64,22 @@ def logged_torque_scale(params: dict) -> str | None:
     return None if all(v == 1 for v in scales) else str(value)
 
 
-def other_robot_labels(exp) -> set[str]:
-    """The labels of an experiment's sweep points on a robot other than ours."""
+def context_hidden(params: dict) -> bool:
+    """Whether a sweep point's learner was shown zeros for the push (its logged params)."""
+    return str(params.get("hide_context")) == "True"
+
+
+def set_apart(params: dict) -> bool:
+    """Whether a sweep point (its logged params) poses another task than Figure 5b's on our
+    robot: another robot's torque limits, or the push hidden from the learner."""
+    return logged_torque_scale(params) is not None or context_hidden(params)
+
+
+def set_apart_labels(exp) -> set[str]:
+    """The labels of an experiment's sweep points that :func:`set_apart` sets apart."""
     if exp is None:
         return set()
-    return {p.label for p in exp.points if torque_scale(p) is not None}
+    return {p.label for p in exp.points if set_apart(p.params)}
 
 
 def robot_section(ctx: Context) -> str:
@@ -100,15 +117,17 @@ def robot_section(ctx: Context) -> str:
         )
         if twin_cost is not None:
             pairs.append((f"x{scale} against ours", cost, twin_cost))
-        if HIDDEN in variant:
-            hidden += _hidden_pairs(variant, cost, by_variant, scale)
+        is_hidden = context_hidden(points[0].params)
+        if is_hidden:
+            hidden += _hidden_pairs(variant, points[0], cost, by_variant, scale)
         if own and own[0]["of"] != N_DIRECTIONS:
             continue  # a line of fewer directions: the table's, not the summary's
         lines.append(cost)
         mine = "-" if not own else f"{_median(own):g} ({len(own)})"
         base = "-" if not theirs else f"{_median(theirs):g} ({len(theirs)})"
-        ours.append(f"{variant}: {mine} vs {base}")
-        if variant.startswith(VIP) and own:
+        ours.append(f"{variant}: {mine} (push hidden: one plan)" if is_hidden
+                    else f"{variant}: {mine} vs {base}")  # fmt: skip
+        if variant.startswith(VIP) and own and not is_hidden:
             vip_counts.append((variant, own))
     if not rows:
         return ""
@@ -157,25 +176,26 @@ def robot_section(ctx: Context) -> str:
     if hidden:
         text += "\n\n" + report_stats.how_sure_text(
             hidden,
-            note="; the same robot, pushes and draws on both sides",
+            note="; the same robot and evaluation pushes on both sides, and against the "
+            "shown line the same training draws",
             first="push hidden",
             second="the other line",
         )
     return text
 
 
-def _hidden_pairs(variant: str, cost, by_variant: dict, scale: str) -> list:
-    """A "push hidden" line against the same line with the push shown, and against each
-    one-plan CMA-ES line of the 16 directions (no ramp), all on its robot (where they have
-    trials)."""
+def _hidden_pairs(variant: str, point, cost, by_variant: dict, scale: str) -> list:
+    """A line with the push hidden against the same line with it shown, and against each
+    one-plan CMA-ES line with the same plant options and no ramp (where they have trials)."""
     out = []
-    others = [("hidden against shown", variant.replace(HIDDEN, "", 1))]
+    shown = variant.replace(HIDDEN, "", 1)
+    others = [("hidden against shown", shown)] if shown != variant else []
+    plant = _plant_params(point.params)
     for other, points in by_variant.items():
         params = points[0].params
         if (
             points[0].learner == ONE_PLAN
-            and torque_scale(points[0]) == scale
-            and params.get("plant.n_forces") in (None, "16")
+            and _plant_params(params) == plant
             and params.get("ramp_from") is None
         ):
             others.append(("VIP one plan against CMA-ES one plan", other))
@@ -185,6 +205,11 @@ def _hidden_pairs(variant: str, cost, by_variant: dict, scale: str) -> list:
         if other_cost is not None:
             out.append((f"{name} (x{scale})", cost, other_cost))
     return out
+
+
+def _plant_params(params: dict) -> dict:
+    """The plant and its options, as a point logged them."""
+    return {k: v for k, v in params.items() if k == "plant" or k.startswith("plant.")}
 
 
 def _median(rows: list[dict]) -> float:

@@ -92,8 +92,8 @@ class Point:
         """What a trial is run from (apart from its seed), as plain data.
 
         ``situations_per_batch``, the ramp and ``hide_context`` enter only where they are
-        set, so the points
-        (and keys) of every config written before them stay what they were.
+        set, so the points (and keys) of every config written before them stay what they
+        were.
         """
         out = {
             "learner": self.learner,

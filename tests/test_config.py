@@ -133,6 +133,14 @@ def test_a_hidden_context_is_part_of_the_point_only_where_set_and_must_be_a_bool
     assert str(path) in str(err.value) and "yes" in str(err.value)
 
 
+def test_hiding_the_context_from_a_learner_of_one_plan_is_flagged(tmp_path):
+    """CMA-ES ignores the situations, so its hidden and shown runs are the same trials."""
+    sweep = {"budget.hide_context": [False, True]}
+    one_plan = cfg.load(write(tmp_path, with_(learner={"name": "cmaes"}, sweep=sweep)))
+    (warning,) = one_plan.warnings
+    assert "sweep.budget.hide_context" in warning and "ignores the situations" in warning
+
+
 def test_a_plant_option_added_later_is_part_of_the_point_only_where_set(tmp_path):
     """``torque_scale`` (plants' ``added_later``): unset, a 4-link point's key is what it was
     before the option existed; set, it is another point; a bad value stops the load naming

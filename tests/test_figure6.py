@@ -308,7 +308,7 @@ def test_figure_6_prefers_the_trials_that_learned_the_most_pushes():
     assert sorted([one, sixteen, better]) == [better, sixteen, one]
     assert trial_rank({}, 16) > better  # no metrics: last among its kind
     # a trial on the robot with scaled torque limits comes after every one on ours
-    stronger = trial_rank({"final_success": 1.0, "final_cost": 900.0}, 16, other_robot=True)
+    stronger = trial_rank({"final_success": 1.0, "final_cost": 900.0}, 16, other_task=True)
     assert stronger > one > better
 
 

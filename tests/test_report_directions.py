@@ -53,7 +53,7 @@ def test_the_section_ranks_the_directions_by_the_oracles_effort(tmp_path, monkey
     counts = {"VIP L": [{"of": 16, "which": list(range(12))}, {"of": 16, "which": list(range(8))}]}
     counts["VIP strong"] = [{"of": 16, "which": list(range(12, 16))}]  # another robot
     monkeypatch.setattr(rd, "exact_counts", lambda ctx, key: counts)
-    monkeypatch.setattr(rd, "other_robot_labels", lambda exp: {"VIP strong"})
+    monkeypatch.setattr(rd, "set_apart_labels", lambda exp: {"VIP strong"})
     no_store = SimpleNamespace(exp=lambda key: None)
     text = rd.directions_section(no_store, tmp_path)
     assert "VIP strong" not in text  # the oracle's robot is ours: its lines only

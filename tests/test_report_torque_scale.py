@@ -66,11 +66,14 @@ def test_a_point_on_another_robot_is_known_by_its_logged_torque_scale():
     scales = [report_torque_scale.torque_scale(p) for p in POINTS]
     assert scales == [None, "1.25", None, "1.25", "1.25"]
     exp = Experiment("e", "c", POINTS[:4])
-    assert report_torque_scale.other_robot_labels(exp) == {
+    assert report_torque_scale.set_apart_labels(exp) == {
         VIP + STRONG + " label",
         CMA + STRONG + " label",
     }
-    assert report_torque_scale.other_robot_labels(None) == set()
+    assert report_torque_scale.set_apart_labels(None) == set()
+    hidden = point("h", "vip-i", {"hide_context": "True"}, [0.0], [1.0])  # on our robot
+    assert report_torque_scale.set_apart(hidden.params)
+    assert report_torque_scale.set_apart_labels(Experiment("e", "c", [hidden])) == {"h label"}
     ones = point("x", "vip-i", {"plant.torque_scale": "[1, 1.0, 1, 1]"}, [0.0], [1.0])
     assert report_torque_scale.torque_scale(ones) is None  # our robot, written out
 
@@ -129,4 +132,21 @@ def test_a_line_with_the_push_hidden_stands_beside_the_shown_line_and_one_plan_c
     plan = text.split("VIP one plan against CMA-ES one plan (x1.25)", 1)[1].split("\n", 1)[0]
     assert f"`{CMA + STRONG}` 9.25e+03 (2)" in plan
     assert CMA + " " not in plan.replace(CMA + STRONG, "")  # not the line on our robot
-    assert f"{hidden}: 10.5 (2) vs -" in c.rows[0]["ours"]
+    assert f"{hidden}: 10.5 (2) (push hidden: one plan)" in c.rows[0]["ours"]
+    assert hidden not in c.rows[0]["check"]  # the check is about pi(w | s0)
+    assert "situations hidden from the learner" in c.rows[0]["budget"]
+
+
+def test_a_line_with_the_push_hidden_on_our_robot_stays_out_of_our_robots_rows(
+    tmp_path, monkeypatch
+):
+    """One plan learned by VIP is not Figure 5b's pi(w | s0): not a contextual line of the
+    context section, not one of the 5b (start) check's lines."""
+    hidden = point("VIP-I push hidden", "vip-i", {"hide_context": "True"}, [1.0], [500])
+    counts = {**COUNTS, "VIP-I push hidden label": counted(16)}
+    for module in (report_torque_scale, report_single_push, report_context):
+        monkeypatch.setattr(module, "exact_counts", lambda ctx, key="5b": counts)
+    c = Context(Reader(Experiment("fig5b-four-link-start", "c", [*POINTS, hidden])), tmp_path, "")
+    assert [e.name for e in report_context.entries(c)] == [VIP, CMA]
+    report_single_push.figure_5b_start(c)
+    assert c.rows[0]["check"] == ">= 90 % of the 16 (counted): **no**"
