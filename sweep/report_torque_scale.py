@@ -165,22 +165,17 @@ def robot_section(ctx: Context) -> str:
         "report's other Figure 5b-start rows and sections count only the lines on our "
         "robot.\n\n" + table(header, rows)
     )
-    if pairs:
-        text += "\n\n" + report_stats.how_sure_text(
-            pairs,
-            note="; each line's costs are at its own evaluation pushes, the same pushes on "
-            "both robots",
-            first="stronger robot",
-            second="our robot",
-        )
-    if hidden:
-        text += "\n\n" + report_stats.how_sure_text(
-            hidden,
-            note="; the same robot and evaluation pushes on both sides, and against the "
-            "shown line the same training draws",
-            first="push hidden",
-            second="the other line",
-        )
+    tests = (
+        (pairs, "stronger robot", "our robot", "; each line's costs are at its own evaluation "
+         "pushes, the same pushes on both robots"),
+        (hidden, "push hidden", "the other line", "; the same robot and evaluation pushes on "
+         "both sides, and against the shown line the same training draws"),
+    )  # fmt: skip
+    for found, first, second, note in tests:
+        if found:
+            text += "\n\n" + report_stats.how_sure_text(
+                found, note=note, first=first, second=second
+            )
     return text
 
 

@@ -226,8 +226,19 @@ def test_killed_driver_resumes_the_trial_from_its_checkpoint(ray_cluster, tmp_pa
     assert stored == reference  # bitwise: JSON floats round-trip exactly
 
 
-def test_one_situation_a_batch_resumes_bitwise_and_is_part_of_the_run():
-    run = {**RUN, "situations_per_batch": 1}
+@pytest.mark.parametrize(
+    "option",
+    [
+        {"situations_per_batch": 1},
+        {"ramp_from": 0.5, "ramp_episodes": 40},  # the snapshot in the middle of the ramp
+        {"hide_context": True},
+    ],
+    ids=["one situation a batch", "ramp", "context hidden"],
+)
+def test_a_run_option_resumes_bitwise_and_is_part_of_the_run(option):
+    """One situation a batch, the ramp, the hidden context: each changes the run, a snapshot
+    resumes it bitwise, and a run without the option refuses that snapshot, naming it."""
+    run = {**RUN, **option}
     reference = vip.run_experiment(make("rwr"), plants.make("cannon"), **run)
     assert curve_data(reference) != curve_data(
         vip.run_experiment(make("rwr"), plants.make("cannon"), **RUN)
@@ -244,46 +255,5 @@ def test_one_situation_a_batch_resumes_bitwise_and_is_part_of_the_run():
     resumed = vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **run)
     assert curve_data(resumed) == curve_data(reference)
     state = pickle.loads(saved[0])
-    with pytest.raises(ValueError, match="situations_per_batch"):
-        vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **RUN)
-
-
-def test_a_ramped_run_resumes_bitwise_and_the_ramp_is_part_of_the_run():
-    run = {**RUN, "ramp_from": 0.5, "ramp_episodes": 40}
-    reference = vip.run_experiment(make("rwr"), plants.make("cannon"), **run)
-    assert curve_data(reference) != curve_data(
-        vip.run_experiment(make("rwr"), plants.make("cannon"), **RUN)
-    )
-    saved = []
-    vip.run_experiment(
-        make("rwr"),
-        plants.make("cannon"),
-        checkpoint_every=20,
-        checkpoint=lambda state: saved.append(pickle.dumps(state)),
-        **run,
-    )
-    state = pickle.loads(saved[0])  # taken at 20 of 60 episodes, in the middle of the ramp
-    resumed = vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **run)
-    assert curve_data(resumed) == curve_data(reference)
-    state = pickle.loads(saved[0])
-    with pytest.raises(ValueError, match="ramp_from"):
-        vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **RUN)
-
-
-def test_a_run_with_the_context_hidden_resumes_bitwise_and_only_as_such():
-    run = {**RUN, "hide_context": True}
-    reference = vip.run_experiment(make("rwr"), plants.make("cannon"), **run)
-    saved = []
-    vip.run_experiment(
-        make("rwr"),
-        plants.make("cannon"),
-        checkpoint_every=20,
-        checkpoint=lambda state: saved.append(pickle.dumps(state)),
-        **run,
-    )
-    state = pickle.loads(saved[0])
-    resumed = vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **run)
-    assert curve_data(resumed) == curve_data(reference)
-    state = pickle.loads(saved[0])
-    with pytest.raises(ValueError, match="hide_context"):
+    with pytest.raises(ValueError, match=next(iter(option))):
         vip.run_experiment(state["learner"], plants.make("cannon"), resume=state, **RUN)

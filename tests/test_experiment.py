@@ -100,6 +100,31 @@ def test_as_many_situations_as_episodes_is_the_per_episode_draw():
     np.testing.assert_array_equal(a, plant.sample_contexts(30, np.random.default_rng(5)))
 
 
+def recorded_run(plant, n_episodes: int, **run):
+    """A small VIP run on ``plant``: ``(learner, curve, told, simulated)``, the situations
+    the learner was told of, a batch each, and those the plant simulated, a call each."""
+    told, simulated = [], []
+
+    class Recording(VIP):
+        def tell(self, contexts, params, costs):
+            told.append(np.array(contexts))
+            super().tell(contexts, params, costs)
+
+    learner = Recording(plant.context_dim, plant.param_dim, seed=0, n_act=3)
+    original = plant.evaluate
+
+    def evaluate(contexts, params):
+        simulated.append(np.array(contexts))
+        return original(contexts, params)
+
+    plant.evaluate = evaluate
+    try:
+        curve = vip.run_experiment(learner, plant, n_episodes, **run)
+    finally:
+        del plant.evaluate
+    return learner, curve, told, simulated
+
+
 def test_ramp_scales_the_training_situations_and_not_the_evaluation():
     """The curriculum (ours): a batch's situations are the unramped draws times
     ``ramp_scale(done)``, from ``ramp_from`` to 1 at ``ramp_episodes``; the evaluation
@@ -109,32 +134,9 @@ def test_ramp_scales_the_training_situations_and_not_the_evaluation():
     assert vip.experiment.ramp_scale(50, 0.6, 100) == pytest.approx(0.8)
     assert vip.experiment.ramp_scale(150, 0.6, 100) == 1.0
     plant = plants.make("four_link", n_forces=4)
-    seen = []
-
-    class Recording(VIP):
-        def tell(self, contexts, params, costs):
-            seen.append(np.array(contexts))
-            super().tell(contexts, params, costs)
-
-    def run(**ramp):
-        seen.clear()
-        learner = Recording(context_dim=4, param_dim=plant.param_dim, seed=0, n_act=3)
-        evaluated = []
-        original = plant.evaluate
-
-        def evaluate(contexts, params):
-            evaluated.append(np.array(contexts))
-            return original(contexts, params)
-
-        plant.evaluate = evaluate
-        try:
-            vip.run_experiment(learner, plant, 9, batch_size=3, eval_every=9, n_eval=2, **ramp)
-        finally:
-            del plant.evaluate
-        return [s.copy() for s in seen], evaluated
-
-    plain, plain_eval = run()
-    ramped, ramped_eval = run(ramp_from=0.5, ramp_episodes=6)
+    run = {"batch_size": 3, "eval_every": 9, "n_eval": 2}
+    *_, plain, plain_eval = recorded_run(plant, 9, **run)
+    *_, ramped, ramped_eval = recorded_run(plant, 9, ramp_from=0.5, ramp_episodes=6, **run)
     for batch, (a, b) in enumerate(zip(plain, ramped, strict=True)):
         np.testing.assert_allclose(b, vip.experiment.ramp_scale(3 * batch, 0.5, 6) * a)
     np.testing.assert_allclose(ramped[0], 0.5 * plain[0])
@@ -165,34 +167,9 @@ def test_a_hidden_context_shows_the_learner_zeros_and_the_plant_the_real_situati
     np.testing.assert_array_equal(vip.shown_contexts([[1.0, 2.0]], True), [[0.0, 0.0]])
     np.testing.assert_array_equal(vip.shown_contexts([[1.0, 2.0]]), [[1.0, 2.0]])
     plant = plants.make("cannon")
-    told, simulated = [], []
-
-    class Recording(VIP):
-        def tell(self, contexts, params, costs):
-            told.append(np.array(contexts))
-            super().tell(contexts, params, costs)
-
-    def run(hide):
-        told.clear()
-        simulated.clear()
-        learner = Recording(context_dim=2, param_dim=2, seed=0, n_act=3)
-        original = plant.evaluate
-
-        def evaluate(contexts, params):
-            simulated.append(np.array(contexts))
-            return original(contexts, params)
-
-        plant.evaluate = evaluate
-        try:
-            curve = vip.run_experiment(
-                learner, plant, 60, batch_size=10, eval_every=30, n_eval=4, hide_context=hide
-            )
-        finally:
-            del plant.evaluate
-        return learner, curve, [t.copy() for t in told], [s.copy() for s in simulated]
-
-    shown_learner, shown_curve, shown_told, shown_sim = run(False)
-    learner, curve, hidden_told, hidden_sim = run(True)
+    run = {"batch_size": 10, "eval_every": 30, "n_eval": 4}
+    _, shown_curve, shown_told, shown_sim = recorded_run(plant, 60, **run)
+    learner, curve, hidden_told, hidden_sim = recorded_run(plant, 60, hide_context=True, **run)
     assert all(not t.any() for t in hidden_told) and any(t.any() for t in shown_told)
     for a, b in zip(shown_sim, hidden_sim, strict=True):
         np.testing.assert_array_equal(a, b)  # the plant's situations do not change

@@ -479,6 +479,19 @@ def test_a_failed_policy_at_one_push_keeps_the_others(caplog):
     assert "not positive definite" in out["errors"]["1"] and "situation 1 failed" in caplog.text
 
 
+# a short VIP-I trial on the Cannon, as sweep.trial.run_trial takes it
+CANNON_TRIAL = {
+    "learner": "vip-i",
+    "hyper": {"n_act": 5, "P_z": 10, "N": 300},
+    "plant": "cannon",
+    "plant_options": {},
+    "episodes": 60,
+    "batch_size": 10,
+    "eval_every": 30,
+    "n_eval": 8,
+}
+
+
 def test_the_kept_plans_are_the_evaluated_plans_bit_for_bit():
     """VIP's kept means are the batch the last evaluation simulated, not a second rounding
     path (which, at a push where the I-projection has near-equal optima, can keep another
@@ -486,17 +499,7 @@ def test_the_kept_plans_are_the_evaluated_plans_bit_for_bit():
     import plants
     from sweep.trial import run_trial, trial_seeds
 
-    spec = {
-        "learner": "vip-i",
-        "hyper": {"n_act": 5, "P_z": 10, "N": 300},
-        "plant": "cannon",
-        "plant_options": {},
-        "episodes": 60,
-        "batch_size": 10,
-        "eval_every": 30,
-        "n_eval": 8,
-    }
-    result = run_trial(spec, trial_seeds(3, 1))
+    result = run_trial(CANNON_TRIAL, trial_seeds(3, 1))
     kept = result["policy_means"]
     assert kept["errors"] == {} and len(kept["means"]) == 8
     replay = plants.make("cannon").evaluate(np.asarray(kept["contexts"]), np.asarray(kept["means"]))
@@ -509,18 +512,7 @@ def test_with_the_context_hidden_the_kept_plans_are_one_plan_at_the_real_situati
     import plants
     from sweep.trial import run_trial, trial_seeds
 
-    spec = {
-        "learner": "vip-i",
-        "hyper": {"n_act": 5, "P_z": 10, "N": 300},
-        "plant": "cannon",
-        "plant_options": {},
-        "episodes": 60,
-        "batch_size": 10,
-        "eval_every": 30,
-        "n_eval": 8,
-        "hide_context": True,
-    }
-    result = run_trial(spec, trial_seeds(3, 1))
+    result = run_trial({**CANNON_TRIAL, "hide_context": True}, trial_seeds(3, 1))
     kept = result["policy_means"]
     means, contexts = np.asarray(kept["means"]), np.asarray(kept["contexts"])
     assert np.ptp(contexts, axis=0).min() > 0  # the real, varied situations
