@@ -103,6 +103,11 @@
 # pushes (the same draws). It differs from "N 3000 torque x1.25" in that alone: if it
 # balances as many as the contextual line, VIP does not use the push; if it balances as many
 # as one-plan CMA-ES (10 of 16), learning the 16 directions at once is what holds VIP back.
+# "sigma2 0.005 ... push hidden" (ours, a diagnostic of VIP's search): the push-hidden line
+# with VIP-diag's fixed spread 0.005 instead of 0.002 (init_action_var, which also sets
+# Sigma_0's action part), since one plan learned by VIP (3, 4, 10 of 16) fell short of
+# one-plan CMA-ES (10, 10, 10), whose step size adapts: is VIP's fixed exploration the
+# difference? It differs from "sigma2 0.002 ... push hidden" in init_action_var alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -256,5 +261,10 @@ variants:
   VIP-I sigma2 0.002 one policy a batch N 3000 push hidden torque x1.25:
     projection: I
     hyper: {init_action_var: 0.002, N: 3000}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
+  VIP-I sigma2 0.005 one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.005, N: 3000}
     plant: {options: {torque_scale: 1.25}}
     sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
