@@ -156,7 +156,7 @@ def line(name: str, points, series: str) -> Line | None:
     ramp_from = p0.param("ramp_from")
     if ramp_from is not None:  # the curriculum of vip.run_experiment
         notes.append(f"situations scaled from {ramp_from} to 1 by {p0.param('ramp_episodes')} ep")
-    if str(p0.param("hide_context")) == "True":  # vip.shown_contexts: one plan for all
+    if context_hidden(p0.params):  # vip.shown_contexts: one plan for all
         notes.append("situations hidden from the learner")
     if notes:
         budget += f" ({'; '.join(notes)})"
@@ -177,6 +177,12 @@ def line(name: str, points, series: str) -> Line | None:
         sum(p.clipped for p in points),
         stack[:, -1].copy(),
     )
+
+
+def context_hidden(params: dict) -> bool:
+    """Whether a sweep point's learner was shown zeros for the push (``budget.hide_context``,
+    from its logged params)."""
+    return str(params.get("hide_context")) == "True"
 
 
 def row(ctx, figure, paper, ours, check, lines) -> None:

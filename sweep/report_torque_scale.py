@@ -38,14 +38,14 @@ import numpy as np
 import yaml
 
 from sweep import report_stats
-from sweep.report_lines import Context, line, n_trials, row, table, yes
+from sweep.effect import ONE_PLAN_LEARNERS
+from sweep.report_lines import Context, context_hidden, line, n_trials, row, table, yes
 from sweep.report_robots import TARGET, count_text, counted_fraction, cpu_text, exact_counts
 
 N_DIRECTIONS = 16  # Figure 5b's nominal pushes
 MARKER = " torque x"  # how the configs name a line on the robot with scaled limits
 VIP = "VIP"  # the prefix of the VIP lines' names in the configs
 HIDDEN = " push hidden"  # how the configs name a line with the push hidden from the learner
-ONE_PLAN = "cmaes"  # the learner of the one-plan baseline (learns no pi(w | s0))
 
 
 def torque_scale(point) -> str | None:
@@ -62,11 +62,6 @@ def logged_torque_scale(params: dict) -> str | None:
     read = yaml.safe_load(str(value))
     scales = read if isinstance(read, list) else [read]
     return None if all(v == 1 for v in scales) else str(value)
-
-
-def context_hidden(params: dict) -> bool:
-    """Whether a sweep point's learner was shown zeros for the push (its logged params)."""
-    return str(params.get("hide_context")) == "True"
 
 
 def set_apart(params: dict) -> bool:
@@ -189,7 +184,7 @@ def _hidden_pairs(variant: str, point, cost, by_variant: dict, scale: str) -> li
     for other, points in by_variant.items():
         params = points[0].params
         if (
-            points[0].learner == ONE_PLAN
+            points[0].learner in ONE_PLAN_LEARNERS
             and _plant_params(params) == plant
             and params.get("ramp_from") is None
         ):
