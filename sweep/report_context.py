@@ -35,12 +35,12 @@ import numpy as np
 import plants
 from sweep import report_plots as plots
 from sweep import report_stats
+from sweep.effect import ONE_PLAN_LEARNERS
 from sweep.report_directions import N_DIRECTIONS
 from sweep.report_lines import Context, Line, line, n_trials, num, row, table
 from sweep.report_robots import exact_counts
 from sweep.report_torque_scale import set_apart
 
-ONE_PLAN = "cmaes"  # the learner that ignores the context
 WANTED = ("n_forces", "force_noise", "force_norm")  # the push options the section reads
 
 
@@ -76,8 +76,8 @@ def by_push_size(entries: list[Entry]) -> list[tuple[float, Entry, Entry]]:
     for task in sorted({_task(e) for e in entries}):
         force = task[0]
         here = [e for e in entries if _task(e) == task and e.counted]
-        one = [e for e in here if e.learner == ONE_PLAN]
-        contextual = [e for e in here if e.learner != ONE_PLAN]
+        one = [e for e in here if e.learner in ONE_PLAN_LEARNERS]
+        contextual = [e for e in here if e.learner not in ONE_PLAN_LEARNERS]
         if not one or not contextual:
             continue
         best = min(contextual, key=lambda e: (-e.counted_median, e.cost_median))
@@ -165,7 +165,10 @@ def _figure(ctx: Context, pairs, entries_: list[Entry]) -> str:
     others = [
         (e.force_norm, e.counted_median)
         for e in entries_
-        if e.learner != ONE_PLAN and e.name not in shown and e.force_norm in sizes and e.counted
+        if e.learner not in ONE_PLAN_LEARNERS
+        and e.name not in shown
+        and e.force_norm in sizes
+        and e.counted
     ]
     path, rel = ctx.png("figure5b_start_context")
     title = "Figure 5b-start: one plan against the context, per push size"
