@@ -25,6 +25,10 @@ Decisions:
   and no ramp (the same evaluation pushes; CMA-ES draws 30 pushes a batch, as on our
   robot): does VIP use the push, and does VIP learning one plan match the peer that learns
   one plan? It has no line on our robot.
+- Two lines with the push hidden whose logged params differ in one learner hyperparameter
+  alone (as "sigma2 0.005 ... push hidden" and "sigma2 0.002 ... push hidden" differ in
+  ``init_action_var``, VIP-diag's fixed exploration) are set side by side, the larger value
+  first: what that setting changes in VIP's one plan (:func:`single_difference`).
 - The summary row "5b (robot)" applies the issue's check (>= 90 % of the 16 counted) to the
   VIP lines on the other robot with the push shown; a line with the push hidden is listed
   in the row as such and left out of the check, which is about ``pi(w | s0)``. It is not
@@ -37,6 +41,7 @@ from __future__ import annotations
 import numpy as np
 import yaml
 
+import vip
 from sweep import report_stats
 from sweep.effect import ONE_PLAN_LEARNERS
 from sweep.report_lines import Context, context_hidden, line, n_trials, row, table, yes
@@ -189,12 +194,38 @@ def _hidden_pairs(variant: str, point, cost, by_variant: dict, scale: str) -> li
             and params.get("ramp_from") is None
         ):
             others.append(("VIP one plan against CMA-ES one plan", other))
+    for other, points in by_variant.items():
+        key = single_difference(point.params, points[0].params)
+        if key in vip.learner_parameters(point.learner) and context_hidden(points[0].params):
+            mine, theirs = point.params.get(key), points[0].params.get(key)
+            if _larger(mine, theirs):
+                others.append((f"{key} {mine} against {theirs}", other))
     for name, other in others:
         points = by_variant.get(other)
         other_cost = None if points is None else line(other, points, "cost")
         if other_cost is not None:
             out.append((f"{name} (x{scale})", cost, other_cost))
     return out
+
+
+# logged params that name or run a point rather than set what it learns
+NOT_SETTINGS = {"label", "variant", "trials", "actors"}
+
+
+def single_difference(params: dict, other: dict) -> str | None:
+    """The one setting two points' logged params differ in, if they differ in exactly one
+    (the names, the trial count, the worker layout and ``vip.*`` bookkeeping aside)."""
+    keys = {k for k in params.keys() | other.keys() if k not in NOT_SETTINGS}
+    differ = [k for k in keys if not k.startswith("vip.") and params.get(k) != other.get(k)]
+    return differ[0] if len(differ) == 1 else None
+
+
+def _larger(a, b) -> bool:
+    """Whether logged value ``a`` is above ``b`` (as numbers where both read as numbers)."""
+    try:
+        return float(a) > float(b)
+    except (TypeError, ValueError):
+        return str(a) > str(b)
 
 
 def _plant_params(params: dict) -> dict:

@@ -150,3 +150,27 @@ def test_a_line_with_the_push_hidden_on_our_robot_stays_out_of_our_robots_rows(
     assert [e.name for e in report_context.entries(c)] == [VIP, CMA]
     report_single_push.figure_5b_start(c)
     assert c.rows[0]["check"] == ">= 90 % of the 16 (counted): **no**"
+
+
+def test_two_hidden_lines_that_differ_in_one_hyperparameter_stand_side_by_side(
+    tmp_path, monkeypatch
+):
+    """ "sigma2 0.005 ... push hidden" against "sigma2 0.002 ... push hidden": the larger
+    value first, once; a hidden line that also differs in the plant is not paired."""
+    base = {"plant.torque_scale": "1.25", "hide_context": "True"}
+    wide = VIP + " wide push hidden" + STRONG
+    narrow = VIP + " push hidden" + STRONG
+    other_push = VIP + " 20 N s push hidden" + STRONG
+    extra = [
+        point(wide, "vip-i", {**base, "init_action_var": "0.005"}, [0.6, 0.7], [7000, 7400]),
+        point(narrow, "vip-i", {**base, "init_action_var": "0.002"}, [0.5, 0.4], [8000, 9000]),
+        point(other_push, "vip-i", {**base, "init_action_var": "0.001",
+                                    "plant.force_norm": "20"}, [0.9], [3000]),
+    ]  # fmt: skip
+    monkeypatch.setattr(report_torque_scale, "exact_counts", lambda ctx, key="5b": COUNTS)
+    exp = Experiment("fig5b-four-link-start", "c", [*POINTS, *extra])
+    text = report_torque_scale.robot_section(Context(Reader(exp), tmp_path, ""))
+    assert text.count("init_action_var 0.005 against 0.002 (x1.25)") == 1
+    pair = text.split("init_action_var 0.005 against 0.002 (x1.25)", 1)[1].split("\n", 1)[0]
+    assert f"`{wide}` 7.2e+03 (2)" in pair and f"`{narrow}` 8.5e+03 (2)" in pair
+    assert "against 0.001" not in text and "0.002 against" not in text
