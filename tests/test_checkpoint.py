@@ -75,6 +75,22 @@ def test_resumed_run_equals_uninterrupted_run(name):
     )
 
 
+def test_a_snapshot_from_before_policy_sd_resumes_without_it():
+    """A checkpoint written before the evaluation recorded ``policy_sd`` resumes with the
+    series it has, one value per evaluation each, the rest of the curve as before."""
+    plant = plants.make("cannon")
+    reference = vip.run_experiment(make("rwr"), plant, **RUN)
+    saved = []
+    vip.run_experiment(make("rwr"), plant, checkpoint_every=20, checkpoint=lambda s:
+                       saved.append(pickle.dumps(s)), **RUN)  # fmt: skip
+    state = pickle.loads(saved[0])
+    del state["metrics"]["policy_sd"]  # as an older snapshot has it
+    resumed = vip.run_experiment(state["learner"], plant, resume=state, **RUN)
+    assert set(resumed.metrics) == {"distance"}
+    np.testing.assert_array_equal(resumed.cost, reference.cost)
+    np.testing.assert_array_equal(resumed.metrics["distance"], reference.metrics["distance"])
+
+
 def make_and_run(name, plant):
     learner = make(name)
     vip.run_experiment(learner, plant, **RUN)

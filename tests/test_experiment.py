@@ -35,7 +35,7 @@ def test_evaluation_schedule_and_determinism():
     np.testing.assert_array_equal(a.cost, b.cost)
     assert not np.array_equal(a.cost, c.cost)
     assert a.train_cost.shape == (230,)
-    assert set(a.metrics) == {"distance"}
+    assert set(a.metrics) == {"distance", "policy_sd"}
     assert a.to_dict()["episodes"] == a.episodes.tolist()
 
 
@@ -177,3 +177,29 @@ def test_a_hidden_context_shows_the_learner_zeros_and_the_plant_the_real_situati
     means = learner.policies(np.zeros((3, 2)))[0]  # one problem thrice: equal but for rounding
     np.testing.assert_allclose(means, np.repeat(means[:1], 3, axis=0), rtol=1e-12)
     assert np.isfinite(curve.cost).all()
+
+
+def test_the_evaluation_records_each_learners_spread_of_exploration():
+    """``policy_sd`` at every evaluation: VIP-diag's from the uniform start (its fixed
+    sigma^2 is one part of ``Sigma_L``, not the policy's spread), at the end that of the
+    policies evaluated; CMA-ES's from sigma0, moving as its step size adapts."""
+    plant = plants.make("cannon")
+    diag = vip.make_learner(
+        "vip-i", context_dim=2, param_dim=2, seed=0, learn_sigma=False, init_action_var=0.01
+    )
+    curve = vip.run_experiment(diag, plant, 60, batch_size=10, eval_every=20, n_eval=3)
+    spread = curve.metrics["policy_sd"]
+    assert len(spread) == len(curve.episodes)
+    assert spread[0] == pytest.approx(12**-0.5)  # the uniform distribution on the box
+    contexts = vip.experiment.evaluation_contexts(plant, 3, 0)
+    final = vip.experiment.policy_spread(diag.policies(contexts)[1])
+    assert spread[-1] == pytest.approx(float(np.mean(final)))
+    es = vip.make_learner("cmaes", context_dim=2, param_dim=2, seed=0, sigma0=0.2, popsize=10)
+    curve = vip.run_experiment(es, plant, 200, batch_size=10, eval_every=50, n_eval=3)
+    assert curve.metrics["policy_sd"][0] == pytest.approx(0.2, rel=1e-4)
+    assert abs(curve.metrics["policy_sd"][-1] - 0.2) > 0.02
+
+
+def test_policy_spread_is_the_root_mean_variance_of_each_policy():
+    covs = np.array([np.diag([0.01, 0.03]), [[0.09, 0.01], [0.01, 0.01]]])  # off-diagonals aside
+    np.testing.assert_allclose(vip.experiment.policy_spread(covs), [np.sqrt(0.02), np.sqrt(0.05)])

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -97,13 +97,31 @@ def batch_situations(plant, n: int, situations: int | None, rng: np.random.Gener
     return np.repeat(drawn, -(-n // drawn.shape[0]), axis=0)[:n]
 
 
+POLICY_SD = "policy_sd"  # the evaluation's metric of the policies' spread (policy_spread)
+
+
+def policy_spread(covs) -> np.ndarray:
+    """Per policy ``pi(w | s0)``, the root of the mean of ``Sigma``'s diagonal (ours, a
+    diagnostic: how widely the learner explores when it is evaluated).
+
+    Decision: one number a policy, the root mean variance over the parameters (they share
+    the [0, 1] scale, Section 4), so VIP-diag's fixed ``sigma^2`` reads as its root and
+    CMA-ES's ``sigma^2 C`` as its mean step, and the two can be set side by side.
+    """
+    diagonals = np.diagonal(np.asarray(covs, dtype=float), axis1=-2, axis2=-1)
+    return np.sqrt(np.mean(diagonals, axis=-1))
+
+
 def evaluate_policy_mean(learner, plant, contexts: np.ndarray, hide_context: bool = False):
     """Evaluate the mean of ``pi(w | s0)`` (clipped to [0, 1]) at each of ``contexts``.
 
     The policies come from the learner's batched ``policies`` (one problem for all 20
-    evaluation situations of Section 5, for VIP), asked at :func:`shown_contexts`."""
-    means = np.clip(learner.policies(shown_contexts(contexts, hide_context))[0], 0.0, 1.0)
-    return plant.evaluate(contexts, means)
+    evaluation situations of Section 5, for VIP), asked at :func:`shown_contexts`. The
+    plant's result comes back with the metric ``policy_sd`` added (:func:`policy_spread`
+    of the same policies, so it costs no second policy computation)."""
+    means, covs = learner.policies(shown_contexts(contexts, hide_context))
+    result = plant.evaluate(contexts, np.clip(means, 0.0, 1.0))
+    return replace(result, metrics={**result.metrics, POLICY_SD: policy_spread(covs)})
 
 
 def run_experiment(
@@ -220,12 +238,17 @@ def run_experiment(
         train_costs = list(resume["train_cost"])
     next_checkpoint = (done // checkpoint_every + 1) * checkpoint_every if checkpoint else None
 
+    # a snapshot taken before policy_sd was recorded resumes without it: every series of a
+    # curve keeps one value per evaluation
+    spread_kept = resume is None or POLICY_SD in resume["metrics"]
+
     def evaluate(done: int) -> None:
         result = evaluate_policy_mean(learner, plant, eval_contexts, hide_context)
         episodes.append(done)
         costs.append(float(np.mean(result.cost)))
         for name, values in result.metrics.items():
-            metrics.setdefault(name, []).append(float(np.mean(values)))
+            if name != POLICY_SD or spread_kept:
+                metrics.setdefault(name, []).append(float(np.mean(values)))
         if progress is not None:
             progress(done, n_episodes, costs[-1])
 
