@@ -108,6 +108,9 @@
 # Sigma_0's action part), since one plan learned by VIP (3, 4, 10 of 16) fell short of
 # one-plan CMA-ES (10, 10, 10), whose step size adapts: is VIP's fixed exploration the
 # difference? It differs from "sigma2 0.002 ... push hidden" in init_action_var alone.
+# (VIP-diag fixes the factors sigma_i^2 of C_0 only; its policy's Sigma also follows the
+# weighted samples, alpha, k and c (Section 4.2). Since 2026-12-24 every evaluation logs the
+# spread of the policy itself, the metric policy_sd, vip.experiment.policy_spread.)
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
