@@ -1,7 +1,7 @@
 name: fig5b-four-link-start
 description: Figure 5b from the stiff upright start - VIP-I (diag), C-REPS, C-CMA-ES.
 seed: 0
-trials: 3
+trials: 4
 plant:
   name: four_link
   options:
@@ -325,3 +325,29 @@ variants:
       - 1
       budget.episodes:
       - 15000
+  VIP-I sigma2 0.002 one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper:
+      init_action_var: 0.002
+      N: 3000
+    plant:
+      options:
+        torque_scale: 1.25
+    sweep:
+      budget.situations_per_batch:
+      - 1
+      budget.hide_context:
+      - true
+  VIP-I sigma2 0.005 one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper:
+      init_action_var: 0.005
+      N: 3000
+    plant:
+      options:
+        torque_scale: 1.25
+    sweep:
+      budget.situations_per_batch:
+      - 1
+      budget.hide_context:
+      - true
