@@ -105,8 +105,9 @@ def policy_spread(covs) -> np.ndarray:
     diagnostic: how widely the learner explores when it is evaluated).
 
     Decision: one number a policy, the root mean variance over the parameters (they share
-    the [0, 1] scale, Section 4), so VIP-diag's fixed ``sigma^2`` reads as its root and
-    CMA-ES's ``sigma^2 C`` as its mean step, and the two can be set side by side.
+    the [0, 1] scale, Section 4), so VIP's ``Sigma_L`` (which adapts even in VIP-diag: only
+    the factors ``sigma_i^2`` of ``C_0`` are fixed, Section 4.2) and CMA-ES's ``sigma^2 C``
+    can be set side by side.
     """
     diagonals = np.diagonal(np.asarray(covs, dtype=float), axis1=-2, axis2=-1)
     return np.sqrt(np.mean(diagonals, axis=-1))
