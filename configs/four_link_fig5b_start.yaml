@@ -111,6 +111,17 @@
 # (VIP-diag fixes the factors sigma_i^2 of C_0 only; its policy's Sigma also follows the
 # weighted samples, alpha, k and c (Section 4.2). Since 2026-12-24 every evaluation logs the
 # spread of the policy itself, the metric policy_sd, vip.experiment.policy_spread.)
+# "sigma2 0.0005 ... push hidden" (ours, the other side): 0.005 did no better (4, 4, 3 of 16)
+# and one-plan CMA-ES narrows its step from 0.045 to 0.006-0.01 (policy_sd), a variance far
+# below 0.002: does a narrower fixed spread let VIP refine its one plan as CMA-ES does? It
+# differs from "sigma2 0.002 ... push hidden" in init_action_var alone (four times smaller).
+# "C_0 bounded ... push hidden" (ours, a diagnostic of VIP's search): policy_sd showed the
+# 0.002 line's spread at 0.3-0.4 for its first 6,000 episodes, eight times sqrt(0.002): Eq. 4
+# normalises q over the samples and cannot see Sigma's scale beyond them, so the optimiser
+# raises C_0's k (to about 40) and c_j freely (vip.i_projection.theta_bounds). The learner
+# option c0_growth_max: 1 (ours, not the paper's) keeps k <= 1 and c_j <= c_init. Does VIP
+# learn one plan as CMA-ES does when its exploration cannot balloon? It differs from
+# "sigma2 0.002 ... push hidden" in c0_growth_max alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -269,5 +280,15 @@ variants:
   VIP-I sigma2 0.005 one policy a batch N 3000 push hidden torque x1.25:
     projection: I
     hyper: {init_action_var: 0.005, N: 3000}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
+  VIP-I sigma2 0.0005 one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.0005, N: 3000}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
+  VIP-I sigma2 0.002 C_0 bounded one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000, c0_growth_max: 1.0}
     plant: {options: {torque_scale: 1.25}}
     sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}

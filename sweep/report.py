@@ -26,6 +26,7 @@ from sweep import report_force_bands as bands
 from sweep import report_robots as robots
 from sweep import report_robustness as robust
 from sweep import report_single_push as single
+from sweep import report_spread as spread
 from sweep import report_sweeps as sweeps
 from sweep import report_tables as tables
 from sweep import report_torque_scale as torque
@@ -64,6 +65,7 @@ def render(
         directions.directions_section(ctx, feasibility_dir),
         context.context_section(ctx),
         torque.robot_section(ctx),
+        spread.spread_section(ctx),
         sweeps.sweep_heatmaps(ctx),
         sweeps.two_link_sweep(ctx),
         cannon.line_search(ctx),

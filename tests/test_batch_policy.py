@@ -171,13 +171,24 @@ def cannon_window(n=300, seed=0):
         dict(projection="I", L=4),
         dict(projection="I", L=4, learn_sigma=False, init_action_var=0.05),
         dict(projection="I", L=4, learn_sigma=False, sigma2_action=0.05),
+        dict(projection="I", L=4, learn_sigma=False, init_action_var=0.05, c0_growth_max=1.0),
         dict(projection="I", L=4, target_weights="v", warm_start="weights"),
         dict(projection="I", L=4, line_search="adaptive"),
         dict(projection="I", L=4, line_search="bb"),
         dict(projection="M", L=4),
         dict(projection="M", L=4, target_weights="model"),
     ],
-    ids=["I", "I-diag", "I-diag-flat-Sigma_0", "I-literal", "I-adaptive", "I-bb", "M", "M-model"],
+    ids=[
+        "I",
+        "I-diag",
+        "I-diag-flat-Sigma_0",
+        "I-diag-C_0-bounded",
+        "I-literal",
+        "I-adaptive",
+        "I-bb",
+        "M",
+        "M-model",
+    ],
 )
 def test_batched_policies_agree_with_the_sequential_reference(options):
     s, w, C, S0 = cannon_window()

@@ -92,6 +92,7 @@ def vip_policies(
     warm_start: str = "target",
     line_search: str = "double",
     sigma2_action=None,
+    c0_growth_max=None,
 ) -> list[PolicyResult]:
     """Algorithm 1 for every situation ``S0[b]`` (standardised, like ``s``) on ``(s, w, C)``.
 
@@ -157,6 +158,8 @@ def vip_policies(
             S_0=S_0,
             Sigma_prev=Sigma_prev,
             sigma2_fixed=None if learn_sigma else sigma2,
+            k_max=c0_growth_max,
+            c_max=None if c0_growth_max is None else c0_growth_max * c_init,
         )
         if c.shape[1] < Sigma_prev.shape[1]:
             c = np.hstack([c, np.full((B, 1), c_init)])

@@ -101,7 +101,8 @@ class BatchProblem:
     ``moments``: the shared samples ``X`` ``(N, D)`` (:class:`Moments`); ``log_p``:
     ``(B, N)`` clamped ``log p_R``; ``mu_0``: ``(B, D)``; ``S_0``: ``(D,)`` the mean prior's
     diagonal; ``Sigma_prev``: ``(B, J, D, D)``; ``sigma2_fixed``: ``None`` (learn
-    ``sigma^2``) or ``(B, D)``.
+    ``sigma^2``) or ``(B, D)``; ``k_max``, ``c_max``: None or the largest ``k``
+    and ``c_j`` (ours, :func:`vip.i_projection.theta_bounds`).
     """
 
     moments: Moments
@@ -110,6 +111,8 @@ class BatchProblem:
     S_0: np.ndarray
     Sigma_prev: np.ndarray
     sigma2_fixed: np.ndarray | None = None
+    k_max: float | None = None
+    c_max: float | None = None
 
     @property
     def X(self) -> np.ndarray:
@@ -151,6 +154,8 @@ class BatchProblem:
             S_0=self.S_0,
             Sigma_prev=self.Sigma_prev[idx],
             sigma2_fixed=None if self.sigma2_fixed is None else self.sigma2_fixed[idx],
+            k_max=self.k_max,
+            c_max=self.c_max,
         )
         sub.__dict__["log_p_normalised"] = self.log_p_normalised[idx]
         return sub
@@ -164,6 +169,8 @@ class BatchProblem:
             S_0=self.S_0,
             Sigma_prev=self.Sigma_prev[b],
             sigma2_fixed=None if self.sigma2_fixed is None else self.sigma2_fixed[b],
+            k_max=self.k_max,
+            c_max=self.c_max,
         )
 
 

@@ -61,7 +61,8 @@ class ProjectionProblem:
     ``X``: ``(N, D)`` samples ``[s; w]``; ``log_p``: ``(N,)`` clamped ``log p_R``;
     ``mu_0``, ``S_0``: the mean prior (``S_0`` as its diagonal); ``Sigma_prev``:
     ``(l-1, D, D)`` covariances of the earlier iterations; ``sigma2_fixed``: ``None`` to
-    learn ``sigma^2``, else the fixed diagonal (the paper's "VIP-diag").
+    learn ``sigma^2``, else the fixed diagonal (the paper's "VIP-diag"); ``k_max``, ``c_max``:
+    None, or the largest ``k`` and ``c_j`` (ours, not the paper's: :func:`theta_bounds`).
     """
 
     X: np.ndarray
@@ -70,6 +71,8 @@ class ProjectionProblem:
     S_0: np.ndarray
     Sigma_prev: np.ndarray
     sigma2_fixed: np.ndarray | None = None
+    k_max: float | None = None
+    c_max: float | None = None
 
     @property
     def N(self) -> int:
@@ -201,10 +204,24 @@ LOG_PRIOR_BOUNDS = (-30.0, 30.0)
 
 
 def theta_bounds(problem: ProjectionProblem) -> tuple[np.ndarray, np.ndarray]:
-    """``(low, high)`` arrays for ``theta``."""
+    """``(low, high)`` arrays for ``theta``.
+
+    ``problem.k_max`` and ``problem.c_max`` (ours, not the paper's) lower the bounds of
+    ``log k`` and of every ``log c_j``. Why: Eq. 4 normalises ``q`` over the samples, so
+    once ``Sigma`` is wider than the cloud of samples every ``q~_i`` is alike and the
+    objective no longer sees its scale; where ``p~`` is broad the optimiser widens ``C_0``
+    freely, through ``k`` or, with ``k`` bounded, through the ``c_j`` of the earlier
+    ``Sigma_j``. Measured on the 4-link robot (push hidden, x1.25, VIP-diag ``sigma^2 =
+    0.002``): ``k`` reached about 40 and ``c_2`` about 1 within one policy computation,
+    and the policy's spread 0.35, eight times ``sqrt(sigma^2)``.
+    """
     n_prior = problem.n_params - problem.N
     low = np.r_[np.full(problem.N, LOG_V_BOUNDS[0]), np.full(n_prior, LOG_PRIOR_BOUNDS[0])]
     high = np.r_[np.full(problem.N, LOG_V_BOUNDS[1]), np.full(n_prior, LOG_PRIOR_BOUNDS[1])]
+    if problem.k_max is not None:
+        high[problem.N + 1] = min(high[problem.N + 1], np.log(problem.k_max))
+    if problem.c_max is not None and problem.n_prev:
+        high[-problem.n_prev :] = np.minimum(high[-problem.n_prev :], np.log(problem.c_max))
     return low, high
 
 

@@ -41,6 +41,16 @@ Decisions where the paper is silent (each is a constructor argument):
 - ``C_0``'s sum runs over the covariances ``Sigma_1 .. Sigma_{l-1}`` of the earlier
   iterations of this policy computation (the equation of Section 4.2); ``Sigma_0`` enters
   through ``k diag(sigma^2)``.
+- ``c0_growth_max`` (ours, not the paper's; None: unbounded, the paper's): how far ``k``
+  and each ``c_j`` may grow from their starts, ``k <= c0_growth_max`` and ``c_j <=
+  c0_growth_max * c_init``; they may still shrink. Eq. 4 normalises ``q`` over the
+  samples, so it cannot see how wide ``Sigma`` is once it is wider than the samples, and
+  where ``p_R`` is broad ``C_0`` drifts up: on the 4-link robot ``k`` to about 40 and one
+  ``c_j`` to about 1, a policy spread eight times VIP-diag's fixed ``sqrt(sigma^2)``
+  (:func:`vip.i_projection.theta_bounds`). Bounding ``k`` alone was not enough: on a
+  39-dimensional window with a flat cost (``tests/test_c0_growth.py``'s) the ``c_j`` widened
+  ``C_0`` instead (spread 0.109 against 0.090 unbounded; both bounded: 0.064). One number
+  for both, so that a line with it differs from its twin in one hyperparameter.
 - The meta-parameters start at ``alpha = 1``, ``k = 1``, ``c_j = c_init`` and are carried
   over from one iteration ``l`` to the next. ``warm_start``: where the optimiser starts
   the ``v_i`` of iteration ``l``: ``"target"`` (default) at the tempered ``p_R`` of that
@@ -142,6 +152,7 @@ def vip_policy(
     warm_start: str = "target",
     line_search: str = "double",
     sigma2_action=None,
+    c0_growth_max=None,
 ) -> PolicyResult:
     """Algorithm 1 for the situation ``s0`` on the samples ``(s, w, C)``.
 
@@ -200,6 +211,8 @@ def vip_policy(
             S_0=S_0,
             Sigma_prev=np.array(Sigma_prev).reshape(len(Sigma_prev), X.shape[1], X.shape[1]),
             sigma2_fixed=None if learn_sigma else sigma2,
+            k_max=c0_growth_max,
+            c_max=None if c0_growth_max is None else c0_growth_max * c_init,
         )
         if len(meta.c) < len(Sigma_prev):
             meta.c = np.append(meta.c, c_init)
@@ -286,6 +299,12 @@ class VIP(HistoryLearner):
             None,
             "param_dim",
             "C_0's sigma^2 on the action (VIP-diag: fixed; None: init_action_var)",
+            added_later=True,
+        ),
+        "c0_growth_max": hp.Real(
+            None,
+            "largest growth of C_0's k and c_j from their starts (ours; None: unbounded)",
+            only_if=("projection", "I"),
             added_later=True,
         ),
         "prior_state_var": hp.Real(1e-6, "mean prior S_0 on the state"),
