@@ -28,7 +28,9 @@ Decisions:
 - Two lines with the push hidden whose logged params differ in one learner hyperparameter
   alone (as "sigma2 0.005 ... push hidden" and "sigma2 0.002 ... push hidden" differ in
   ``init_action_var``, VIP-diag's fixed exploration) are set side by side, the larger value
-  first: what that setting changes in VIP's one plan (:func:`single_difference`).
+  first, or the line that sets an option beside the one that leaves it unset (as "C_0
+  bounded" sets ``c0_growth_max``): what that setting changes in VIP's one plan
+  (:func:`single_difference`).
 - The summary row "5b (robot)" applies the issue's check (>= 90 % of the 16 counted) to the
   VIP lines on the other robot with the push shown; a line with the push hidden is listed
   in the row as such and left out of the check, which is about ``pi(w | s0)``. It is not
@@ -198,7 +200,9 @@ def _hidden_pairs(variant: str, point, cost, by_variant: dict, scale: str) -> li
         key = single_difference(point.params, points[0].params)
         if key in vip.learner_parameters(point.learner) and context_hidden(points[0].params):
             mine, theirs = point.params.get(key), points[0].params.get(key)
-            if _larger(mine, theirs):
+            if _unset(theirs) and not _unset(mine):  # an option set against its default
+                others.append((f"{key} {mine} against unset", other))
+            elif not _unset(mine) and not _unset(theirs) and _larger(mine, theirs):
                 others.append((f"{key} {mine} against {theirs}", other))
     for name, other in others:
         points = by_variant.get(other)
@@ -218,6 +222,11 @@ def single_difference(params: dict, other: dict) -> str | None:
     keys = {k for k in params.keys() | other.keys() if k not in NOT_SETTINGS}
     differ = [k for k in keys if not k.startswith("vip.") and params.get(k) != other.get(k)]
     return differ[0] if len(differ) == 1 else None
+
+
+def _unset(value) -> bool:
+    """Whether a logged param is unset (absent: declared after the point ran, or None)."""
+    return value in (None, "None")
 
 
 def _larger(a, b) -> bool:

@@ -174,3 +174,24 @@ def test_two_hidden_lines_that_differ_in_one_hyperparameter_stand_side_by_side(
     pair = text.split("init_action_var 0.005 against 0.002 (x1.25)", 1)[1].split("\n", 1)[0]
     assert f"`{wide}` 7.2e+03 (2)" in pair and f"`{narrow}` 8.5e+03 (2)" in pair
     assert "against 0.001" not in text and "0.002 against" not in text
+
+
+def test_a_hidden_line_that_sets_an_option_stands_beside_the_one_that_leaves_it_unset(
+    tmp_path, monkeypatch
+):
+    """ "C_0 bounded ... push hidden" sets ``c0_growth_max``, which the older line did not
+    log (declared later): the set line first, once, against "unset"."""
+    base = {"plant.torque_scale": "1.25", "hide_context": "True", "init_action_var": "0.002"}
+    bounded = VIP + " C_0 bounded push hidden" + STRONG
+    plain = VIP + " push hidden" + STRONG
+    extra = [
+        point(bounded, "vip-i", {**base, "c0_growth_max": "1.0"}, [0.6, 0.7], [7000, 7400]),
+        point(plain, "vip-i", base, [0.5, 0.4], [8000, 9000]),
+    ]
+    monkeypatch.setattr(report_torque_scale, "exact_counts", lambda ctx, key="5b": COUNTS)
+    exp = Experiment("fig5b-four-link-start", "c", [*POINTS, *extra])
+    text = report_torque_scale.robot_section(Context(Reader(exp), tmp_path, ""))
+    assert text.count("c0_growth_max 1.0 against unset (x1.25)") == 1
+    pair = text.split("c0_growth_max 1.0 against unset (x1.25)", 1)[1].split("\n", 1)[0]
+    assert f"`{bounded}` 7.2e+03 (2)" in pair and f"`{plain}` 8.5e+03 (2)" in pair
+    assert "against 1.0" not in text and "None" not in text
