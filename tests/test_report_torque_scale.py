@@ -152,6 +152,16 @@ def test_a_line_with_the_push_hidden_on_our_robot_stays_out_of_our_robots_rows(
     assert c.rows[0]["check"] == ">= 90 % of the 16 (counted): **no**"
 
 
+def paired(tmp_path, monkeypatch, extra, name):
+    """The robot section with ``extra`` points, and the how-sure row ``name`` (x1.25), which
+    must appear once."""
+    monkeypatch.setattr(report_torque_scale, "exact_counts", lambda ctx, key="5b": COUNTS)
+    exp = Experiment("fig5b-four-link-start", "c", [*POINTS, *extra])
+    text = report_torque_scale.robot_section(Context(Reader(exp), tmp_path, ""))
+    assert text.count(f"{name} (x1.25)") == 1
+    return text, text.split(f"{name} (x1.25)", 1)[1].split("\n", 1)[0]
+
+
 def test_two_hidden_lines_that_differ_in_one_hyperparameter_stand_side_by_side(
     tmp_path, monkeypatch
 ):
@@ -167,11 +177,7 @@ def test_two_hidden_lines_that_differ_in_one_hyperparameter_stand_side_by_side(
         point(other_push, "vip-i", {**base, "init_action_var": "0.001",
                                     "plant.force_norm": "20"}, [0.9], [3000]),
     ]  # fmt: skip
-    monkeypatch.setattr(report_torque_scale, "exact_counts", lambda ctx, key="5b": COUNTS)
-    exp = Experiment("fig5b-four-link-start", "c", [*POINTS, *extra])
-    text = report_torque_scale.robot_section(Context(Reader(exp), tmp_path, ""))
-    assert text.count("init_action_var 0.005 against 0.002 (x1.25)") == 1
-    pair = text.split("init_action_var 0.005 against 0.002 (x1.25)", 1)[1].split("\n", 1)[0]
+    text, pair = paired(tmp_path, monkeypatch, extra, "init_action_var 0.005 against 0.002")
     assert f"`{wide}` 7.2e+03 (2)" in pair and f"`{narrow}` 8.5e+03 (2)" in pair
     assert "against 0.001" not in text and "0.002 against" not in text
 
@@ -188,10 +194,6 @@ def test_a_hidden_line_that_sets_an_option_stands_beside_the_one_that_leaves_it_
         point(bounded, "vip-i", {**base, "c0_growth_max": "1.0"}, [0.6, 0.7], [7000, 7400]),
         point(plain, "vip-i", base, [0.5, 0.4], [8000, 9000]),
     ]
-    monkeypatch.setattr(report_torque_scale, "exact_counts", lambda ctx, key="5b": COUNTS)
-    exp = Experiment("fig5b-four-link-start", "c", [*POINTS, *extra])
-    text = report_torque_scale.robot_section(Context(Reader(exp), tmp_path, ""))
-    assert text.count("c0_growth_max 1.0 against unset (x1.25)") == 1
-    pair = text.split("c0_growth_max 1.0 against unset (x1.25)", 1)[1].split("\n", 1)[0]
+    text, pair = paired(tmp_path, monkeypatch, extra, "c0_growth_max 1.0 against unset")
     assert f"`{bounded}` 7.2e+03 (2)" in pair and f"`{plain}` 8.5e+03 (2)" in pair
     assert "against 1.0" not in text and "None" not in text
