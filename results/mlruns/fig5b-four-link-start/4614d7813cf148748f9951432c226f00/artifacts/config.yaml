@@ -338,3 +338,43 @@ variants:
       - 1
       budget.hide_context:
       - true
+  VIP-I sigma2 0.005 one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper:
+      init_action_var: 0.005
+      N: 3000
+    plant:
+      options:
+        torque_scale: 1.25
+    sweep:
+      budget.situations_per_batch:
+      - 1
+      budget.hide_context:
+      - true
+  VIP-I sigma2 0.0005 one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper:
+      init_action_var: 0.0005
+      N: 3000
+    plant:
+      options:
+        torque_scale: 1.25
+    sweep:
+      budget.situations_per_batch:
+      - 1
+      budget.hide_context:
+      - true
+  VIP-I sigma2 0.002 C_0 bounded one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper:
+      init_action_var: 0.002
+      N: 3000
+      c0_growth_max: 1.0
+    plant:
+      options:
+        torque_scale: 1.25
+    sweep:
+      budget.situations_per_batch:
+      - 1
+      budget.hide_context:
+      - true
