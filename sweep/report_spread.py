@@ -98,9 +98,7 @@ def c0_sigma2(params: dict) -> float | None:
 
 
 def _figure(lines: dict):
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(9.0, 5.0))
+    fig, ax = report_plots.plt.subplots(figsize=(9.0, 5.0))
     for k, (variant, (found, total, params)) in enumerate(lines.items()):
         colour = report_plots.COLORS[k % len(report_plots.COLORS)]
         label = f"{variant} ({len(found)} of {total} trials)"

@@ -64,7 +64,7 @@ def torque_scale(point) -> str | None:
 def logged_torque_scale(params: dict) -> str | None:
     """:func:`torque_scale` from a point's logged MLflow params."""
     value = params.get("plant.torque_scale")
-    if value in (None, "None"):
+    if _unset(value):
         return None
     read = yaml.safe_load(str(value))
     scales = read if isinstance(read, list) else [read]
