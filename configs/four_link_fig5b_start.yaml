@@ -122,6 +122,12 @@
 # option c0_growth_max: 1 (ours, not the paper's) keeps k <= 1 and c_j <= c_init. Does VIP
 # learn one plan as CMA-ES does when its exploration cannot balloon? It differs from
 # "sigma2 0.002 ... push hidden" in c0_growth_max alone.
+# "spread floor ... push hidden" (ours, a diagnostic of VIP's search): bounded or not, VIP's
+# spread (policy_sd) collapsed to 1e-8 after some 6,000 episodes, where one-plan CMA-ES ends
+# at 0.006-0.01 and balances 10 of 16. The learner option policy_var_min: 1e-4 (ours, not the
+# paper's; as pycma's minstd) floors the eigenvalues of the sampled policy's covariance at a
+# spread of 0.01, leaving the projection untouched. Is the collapse what holds VIP back? It
+# differs from "sigma2 0.002 ... push hidden" in policy_var_min alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -290,5 +296,10 @@ variants:
   VIP-I sigma2 0.002 C_0 bounded one policy a batch N 3000 push hidden torque x1.25:
     projection: I
     hyper: {init_action_var: 0.002, N: 3000, c0_growth_max: 1.0}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
+  VIP-I sigma2 0.002 spread floor 1e-4 one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000, policy_var_min: 1.0e-4}
     plant: {options: {torque_scale: 1.25}}
     sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}

@@ -77,6 +77,20 @@ def condition(
     return mean, 0.5 * (cov + cov.T)
 
 
+def floor_eigenvalues(cov: np.ndarray, var_min: float) -> np.ndarray:
+    """``cov`` (``(d, d)`` or a stack ``(n, d, d)``) with every eigenvalue below ``var_min``
+    raised to it; the eigenvectors, and the eigenvalues already above, are kept, so a
+    covariance wider than the floor in every direction comes back unchanged (bitwise)."""
+    lam, V = np.linalg.eigh(cov)
+    low = lam < var_min
+    if not low.any():
+        return cov
+    raised = V @ (np.maximum(lam, var_min)[..., :, None] * np.swapaxes(V, -1, -2))
+    raised = 0.5 * (raised + np.swapaxes(raised, -1, -2))
+    keep = ~low.any(axis=-1)
+    return np.where(keep[..., None, None], cov, raised)
+
+
 def sample_gaussian(
     rng: np.random.Generator, mean: np.ndarray, cov: np.ndarray, n: int
 ) -> np.ndarray:

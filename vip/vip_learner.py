@@ -51,6 +51,13 @@ Decisions where the paper is silent (each is a constructor argument):
   39-dimensional window with a flat cost (``tests/test_c0_growth.py``'s) the ``c_j`` widened
   ``C_0`` instead (spread 0.109 against 0.090 unbounded; both bounded: 0.064). One number
   for both, so that a line with it differs from its twin in one hyperparameter.
+- ``policy_var_min`` (ours, not the paper's; None: no floor, the paper's): the smallest
+  eigenvalue of the policy's covariance ``pi(w | s0)`` that is sampled and returned; the
+  projection and its history are untouched. On the 4-link robot VIP's spread rose to 0.39
+  and then collapsed to 1e-8 within a trial (the policy ``Sigma`` shrinks onto the best
+  samples of a peaked ``p~``), after which it can only follow its samples; CMA-ES ended at
+  about 0.006. A floor, as pycma's ``minstd``, asks whether that collapse is what holds VIP
+  back (:func:`vip.gaussian.floor_eigenvalues`).
 - The meta-parameters start at ``alpha = 1``, ``k = 1``, ``c_j = c_init`` and are carried
   over from one iteration ``l`` to the next. ``warm_start``: where the optimiser starts
   the ``v_i`` of iteration ``l``: ``"target"`` (default) at the tempered ``p_R`` of that
@@ -96,7 +103,13 @@ from vip import i_projection as ip
 from vip import params as hp
 from vip.base import UNIFORM_VAR, HistoryLearner
 from vip.batch_policy import vip_policies
-from vip.gaussian import LOG_2PI, condition, positive_definite, weighted_moments
+from vip.gaussian import (
+    LOG_2PI,
+    condition,
+    floor_eigenvalues,
+    positive_definite,
+    weighted_moments,
+)
 from vip.optimize import LINE_SEARCHES, OPTIMIZERS
 from vip.policy_result import PolicyResult
 from vip.reward import clamp_log_target, gaussian_cost_model, log_target, temper
@@ -307,6 +320,11 @@ class VIP(HistoryLearner):
             only_if=("projection", "I"),
             added_later=True,
         ),
+        "policy_var_min": hp.Real(
+            None,
+            "smallest eigenvalue of pi(w | s0)'s covariance (ours; None: no floor)",
+            added_later=True,
+        ),
         "prior_state_var": hp.Real(1e-6, "mean prior S_0 on the state"),
         "prior_action_var": hp.Real(1e6, "mean prior S_0 on the action"),
         "c_init": hp.Real(0.1, "start of the C_0 coefficients c_j", only_if=("projection", "I")),
@@ -344,7 +362,12 @@ class VIP(HistoryLearner):
         self.last_policy: PolicyResult | None = None
 
     def _options(self) -> dict:
-        return {name: self._hp[name] for name in self.parameters if name not in ("N", "mean0")}
+        shell = ("N", "mean0", "policy_var_min")  # not Algorithm 1's: applied here
+        return {name: self._hp[name] for name in self.parameters if name not in shell}
+
+    def _floored(self, cov: np.ndarray) -> np.ndarray:
+        var_min = self._hp["policy_var_min"]
+        return cov if var_min is None else floor_eigenvalues(cov, var_min)
 
     def _start_var(self) -> np.ndarray:
         """VIP starts where it is told with its own action spread, ``sigma2_action`` or else
@@ -359,7 +382,7 @@ class VIP(HistoryLearner):
         centre, scale = standardise(s)
         result = vip_policy((s - centre) / scale, w, C, (s0 - centre) / scale, **self._options())
         self.last_policy = result
-        return result.mean, result.cov
+        return result.mean, self._floored(result.cov)
 
     def _policies(self, S0, s, w, C) -> tuple[np.ndarray, np.ndarray]:
         """All situations of ``S0`` in one batched problem (:mod:`vip.batch_policy`).
@@ -371,4 +394,6 @@ class VIP(HistoryLearner):
         centre, scale = standardise(s)
         results = vip_policies((s - centre) / scale, w, C, (S0 - centre) / scale, **self._options())
         self.last_policy = results[-1]
-        return np.array([r.mean for r in results]), np.array([r.cov for r in results])
+        return np.array([r.mean for r in results]), self._floored(
+            np.array([r.cov for r in results])
+        )
