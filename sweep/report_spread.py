@@ -16,7 +16,8 @@ Decisions:
 - Each trial is its own thin line, not a median band: few trials have the metric, and a band
   over one or two would hide how much a single run swings.
 - The y-axis is logarithmic (the spreads span several decades). A dotted line marks each
-  VIP line's sqrt of its ``C_0``'s sigma_i^2 (:func:`c0_sigma2`).
+  VIP line's sqrt of its ``C_0``'s sigma_i^2 (:func:`c0_sigma2`), a dashed one the floor of
+  a line that sets ``policy_var_min`` (:func:`spread_floor`).
 """
 
 from __future__ import annotations
@@ -74,12 +75,22 @@ def spread_section(ctx: Context) -> str:
         "`Sigma`, averaged over the evaluation pushes) against episodes, each trial on its "
         "own. VIP-diag fixes only the factors sigma_i^2 of `C_0` (the dotted lines); its "
         "`Sigma` follows the optimised v_i, alpha, k and c_j of Section 4.2, and through the "
-        "earlier policies' Sigma_j it can grow. CMA-ES's is its step size times its "
-        "covariance. Per trial (trial index: at the start -> [least, largest] -> at the "
+        "earlier policies' Sigma_j it can grow."
+        + _floor_sentence(lines)
+        + " CMA-ES's is its step size times its covariance. Per trial (trial index: at the "
+        "start -> [least, largest] -> at the "
         "end); trials recorded before 2026-12-24 have no such metric.\n\n"
         + table(["line", "trials with the metric", "policy_sd per trial"], rows)
         + f"\n\n![]({rel})"
     )
+
+
+def _floor_sentence(lines: dict) -> str:
+    floored = [f"`{v}`" for v, (_, _, params) in lines.items() if spread_floor(params)]
+    if not floored:
+        return ""
+    return (f" The policy of {', '.join(floored)} may not shrink below the root of its "
+            "`policy_var_min` (ours; the dashed line).")  # fmt: skip
 
 
 def c0_sigma2(params: dict) -> float | None:
@@ -87,14 +98,25 @@ def c0_sigma2(params: dict) -> float | None:
     where set, else ``init_action_var`` (:func:`vip.i_projection.c0_sigma2`); None for
     another learner, or a vector or infinite value (no one line to draw)."""
     for key in ("sigma2_action", "init_action_var"):
-        value = str(params.get(key, "None"))
-        if value != "None":
-            try:
-                sigma2 = float(value)
-            except ValueError:
-                return None
-            return sigma2 if np.isfinite(sigma2) else None
+        if str(params.get(key, "None")) != "None":
+            return _one_number(params[key])
     return None
+
+
+def spread_floor(params: dict) -> float | None:
+    """The spread below which a VIP line's policy may not shrink: the root of its logged
+    ``policy_var_min`` (:func:`vip.gaussian.floor_eigenvalues`); None where unset."""
+    var_min = _one_number(params.get("policy_var_min", "None"))
+    return None if var_min is None else var_min**0.5
+
+
+def _one_number(value) -> float | None:
+    """A logged param as one finite number, else None (unset, a vector, infinite)."""
+    try:
+        number = float(str(value))
+    except ValueError:
+        return None
+    return number if np.isfinite(number) else None
 
 
 def _figure(lines: dict):
@@ -108,11 +130,14 @@ def _figure(lines: dict):
         sigma2 = c0_sigma2(params)
         if sigma2 is not None:
             ax.axhline(sigma2**0.5, color=colour, ls=":", lw=0.9)
+        floor = spread_floor(params)
+        if floor is not None:
+            ax.axhline(floor, color=colour, ls="--", lw=0.9)
     ax.set_yscale("log")
     ax.set(xlabel="episodes", ylabel="policy_sd (root mean variance of Sigma)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False)
-    ax.set_title("Figure 5b-start: the policy's spread (dotted: VIP's sqrt(sigma_i^2) of C_0)",
-                 fontsize=10)  # fmt: skip
+    ax.set_title("Figure 5b-start: the policy's spread (dotted: VIP's sqrt(sigma_i^2) of C_0; "
+                 "dashed: its floor, sqrt(policy_var_min))", fontsize=9)  # fmt: skip
     fig.tight_layout()
     return fig

@@ -45,6 +45,7 @@ def test_only_trials_that_logged_the_spread_are_drawn_and_tabled(tmp_path):
     assert "`VIP wide` | 1 of 2 | 1: 0.0447 -> [0.015, 0.37] -> 0.015" in text
     assert "`CMA-ES` | 2 of 2 | 0: 0.0447 -> [0.01, 0.0447] -> 0.01; 1: 0.0447" in text
     assert "`old`" not in text  # no trial has the metric
+    assert "policy_var_min" not in text  # no line sets a floor
     image = matplotlib.image.imread(tmp_path / f"{report_spread.STEM}.png")
     assert image.shape[0] > 100 and np.ptp(image) > 0  # a drawn figure, not a blank
 
@@ -61,3 +62,21 @@ def test_c0_sigma2_reads_sigma2_action_first_and_skips_what_is_not_one_number():
     assert report_spread.c0_sigma2({"init_action_var": "inf"}) is None
     assert report_spread.c0_sigma2({"init_action_var": "[0.1, 0.2]"}) is None
     assert report_spread.c0_sigma2({"sigma0": "0.0447"}) is None
+
+
+def test_spread_floor_is_the_root_of_policy_var_min_where_set():
+    assert report_spread.spread_floor({"policy_var_min": "0.0001"}) == 0.01
+    assert report_spread.spread_floor({"policy_var_min": "None"}) is None
+    assert report_spread.spread_floor({"init_action_var": "0.002"}) is None  # before it existed
+
+
+def test_a_floored_line_is_drawn_with_its_floor(tmp_path):
+    exp = Experiment("fig5b-four-link-start", "c", [
+        point("VIP floored", {"init_action_var": "0.002", "policy_var_min": "0.0001"},
+              [[0.0447, 0.3, 0.01]]),
+    ])  # fmt: skip
+    text = report_spread.spread_section(Context(Reader(exp), tmp_path, ""))
+    assert "`VIP floored` | 1 of 1 | 0: 0.0447 -> [0.01, 0.3] -> 0.01" in text
+    assert (
+        "The policy of `VIP floored` may not shrink below the root of its `policy_var_min`" in text
+    )
