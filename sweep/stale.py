@@ -10,6 +10,13 @@ its trials, :func:`check` looks in the experiment for finished trials of each po
   was written before keys were resolved (stores from before this module, whose key was
   :meth:`~sweep.schema.Config.written_key`).
 
+It also looks for unfinished trials of the point's key that hold a checkpoint
+(:mod:`sweep.checkpoint`) written under another code version, and no live lease: resuming
+one would finish under this code a trial begun under another. ``"refuse"`` names them too;
+``"reuse"`` resumes them under the current code (its tag ``vip.code_version`` moved, the
+old one kept in ``vip.resumed_from_code`` with the checkpoint's episode); ``"rerun"``
+deletes them, so the trial starts over.
+
 ``mode="refuse"`` (the default) raises :class:`StaleError` naming, per point, what differs;
 ``"reuse"`` re-keys those trials (and their parent) to the current key and code version,
 tagging them ``vip.stale_reused`` with what they were recorded under (every earlier key and
@@ -19,12 +26,15 @@ finished; ``"rerun"`` deletes them (MLflow's soft delete), so they run again.
 
 from __future__ import annotations
 
-from sweep import tracking
+from sweep import leases, tracking
+from sweep.checkpoint import EPISODE_TAG as CHECKPOINT_EPISODE
+from sweep.checkpoint import TAG as CHECKPOINT_TAG
 from sweep.code_version import TAG as CODE_TAG
 from sweep.code_version import code_version
 
 MODES = ("refuse", "reuse", "rerun")
 REUSED = "vip.stale_reused"
+RESUMED_FROM = "vip.resumed_from_code"  # a checkpoint of other code, resumed under this
 THEN = "; then "  # joins the entries of a trial reused more than once, oldest first
 # what makes another point, not a stale copy of this one
 STRUCTURE = (
@@ -116,29 +126,69 @@ def check(client, exp_id: str, config, mode: str = "refuse", echo=print) -> int:
         client, [exp_id], f"tags.`{tracking.ROLE}` = 'trial' and attributes.status = 'FINISHED'"
     ):
         trials.setdefault(run.data.tags.get(tracking.POINT_KEY), []).append(run)
+    checkpointed = _checkpointed(client, exp_id, version)
     report, handled = [], 0
     for point in config.points:
         runs, reasons = _stale_runs(config, point, parents, trials, version)
-        if not runs:
-            continue
-        report.append(f"  '{point.label}' ({len(runs)} finished trials): {' | '.join(reasons)}")
-        if mode == "reuse":
-            _reuse(client, config, point, runs, parents, version)
-        elif mode == "rerun":
-            _rerun(client, runs, parents)
-        handled += len(runs)
+        if runs:
+            report.append(f"  '{point.label}' ({len(runs)} finished trials): {' | '.join(reasons)}")
+            if mode == "reuse":
+                _reuse(client, config, point, runs, parents, version)
+            elif mode == "rerun":
+                _rerun(client, runs, parents)
+            handled += len(runs)
+        halfway = checkpointed.get(config.point_key(point), [])
+        if halfway:
+            codes = sorted({r.data.tags.get(CODE_TAG, "not recorded") for r in halfway})
+            report.append(
+                f"  '{point.label}' ({len(halfway)} unfinished trials with a checkpoint): "
+                f"code version {', '.join(codes)}, now {version}"
+            )
+            if mode == "reuse":
+                _resume_under(client, halfway, version)
+            elif mode == "rerun":
+                for run in halfway:
+                    client.delete_run(run.info.run_id)
+            handled += len(halfway)
     if report and mode == "refuse":
         raise StaleError(
             f"{config.path}: the store holds trials of {len(report)} sweep points recorded "
             "with other code or other resolved settings:\n"
             + "\n".join(report)
             + "\npass --reuse-stale to keep them (they are re-keyed to the current code and "
-            "settings) or --rerun-stale to delete them and run them again"
+            "settings; a checkpoint resumes under this code) or --rerun-stale to delete them "
+            "and run them again (a checkpointed trial starts over)"
         )
     if report:
         verb = "reused" if mode == "reuse" else "deleted, to run again,"
         echo(f"{handled} stale trials {verb}:\n" + "\n".join(report))
     return handled
+
+
+def _checkpointed(client, exp_id: str, version: str) -> dict[str, list]:
+    """Point key -> unfinished trial runs holding a checkpoint of other code, no live lease
+    (a running driver's trial is its own business)."""
+    found: dict[str, list] = {}
+    for run in tracking.search(client, [exp_id], f"tags.`{tracking.ROLE}` = 'trial'"):
+        tags = run.data.tags
+        if (
+            run.info.status != "FINISHED"
+            and tags.get(CHECKPOINT_TAG)
+            and tags.get(CODE_TAG) != version
+            and not leases.is_live(run)
+        ):
+            found.setdefault(tags.get(tracking.POINT_KEY), []).append(run)
+    return found
+
+
+def _resume_under(client, runs, version: str) -> None:
+    for run in runs:
+        tags = run.data.tags
+        was = f"{tags.get(CODE_TAG)} at episode {tags.get(CHECKPOINT_EPISODE, '?')}"
+        if RESUMED_FROM in tags:
+            was = tags[RESUMED_FROM] + THEN + was
+        client.set_tag(run.info.run_id, RESUMED_FROM, was)
+        client.set_tag(run.info.run_id, CODE_TAG, version)
 
 
 def recorded_code(run) -> str | None:

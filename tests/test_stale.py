@@ -13,6 +13,8 @@ from mlflow.tracking import MlflowClient
 
 from sweep import config as cfg
 from sweep import point_runs, stale, tracking
+from sweep.checkpoint import EPISODE_TAG as CHECKPOINT_EPISODE
+from sweep.checkpoint import TAG as CHECKPOINT_TAG
 from sweep.code_version import TAG as CODE_TAG
 from sweep.code_version import code_version
 from sweep.report_data import StoreReader
@@ -199,3 +201,42 @@ def test_one_situation_a_batch_is_another_point_not_a_stale_copy(tmp_path, ray_c
     points = StoreReader(tmp_path).experiment("stale").points
     (point,) = [p for p in points if p.param("situations_per_batch")]
     assert line("one", [point], "cost").budget == "20 ep x 10 (1 situation a batch)"
+
+
+def halfway_under_other_code(client, run) -> None:
+    """Make a finished trial look like a killed driver's, with a checkpoint of other code
+    (the artifact itself is absent: resuming then starts over, :mod:`sweep.checkpoint`)."""
+    client.set_terminated(run.info.run_id, "KILLED")
+    client.set_tag(run.info.run_id, CHECKPOINT_TAG, "checkpoint-00000010.pkl.gz")
+    client.set_tag(run.info.run_id, CHECKPOINT_EPISODE, "10")
+    client.set_tag(run.info.run_id, CODE_TAG, "0123456789abcdef")
+
+
+def test_a_checkpoint_of_other_code_is_refused_then_resumed_or_started_over(tmp_path, ray_client):
+    data = yaml.safe_load(yaml.safe_dump(BASE))
+    data["budget"]["checkpoint_every"] = 10
+    path = tmp_path / "stale.yaml"
+    path.write_text(yaml.safe_dump(data))
+    config = cfg.load(path)
+    report, client = sweep(config, tmp_path)
+    exp_id = report.experiment_id
+    first, second = sorted(finished(client, exp_id), key=lambda r: r.data.tags["vip.trial"])
+    halfway_under_other_code(client, first)
+    with pytest.raises(stale.StaleError) as info:
+        sweep(config, tmp_path)
+    message = str(info.value)
+    assert "(1 unfinished trials with a checkpoint): code version 0123456789abcdef" in message
+    assert "a checkpoint resumes under this code" in message
+    assert client.get_run(first.info.run_id).info.status == "KILLED"  # nothing lost
+    report, client = sweep(config, tmp_path, stale="reuse")
+    assert report.ran == 1
+    resumed = client.get_run(first.info.run_id)  # the same run, adopted and finished
+    assert resumed.info.status == "FINISHED"
+    assert resumed.data.tags[CODE_TAG] == code_version()
+    assert resumed.data.tags[stale.RESUMED_FROM] == "0123456789abcdef at episode 10"
+    halfway_under_other_code(client, second)
+    report, client = sweep(config, tmp_path, stale="rerun")
+    assert report.ran == 1
+    assert client.get_run(second.info.run_id).info.lifecycle_stage == "deleted"
+    assert len(finished(client, exp_id)) == 2
+    assert stale.check(client, exp_id, config) == 0
