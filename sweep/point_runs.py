@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from sweep import leases
+from sweep import stale as stale_trials
 from sweep.checkpoint import TAG as CHECKPOINT_TAG
 from sweep.tracking import (
     PARENT,
@@ -110,14 +111,21 @@ def _resumable(config, run) -> bool:
 class TrialClaim:
     run_id: str | None  # the trial's run, ours to run and log into
     holder: object | None  # else the run of the driver that holds or finished the trial
+    refused: str | None = None  # else why the trial is not run (its checkpoint is kept)
 
 
-def claim_trial(client, exp_id, parent_id, config, point, index, owner) -> TrialClaim:
+def claim_trial(
+    client, exp_id, parent_id, config, point, index, owner, stale="refuse"
+) -> TrialClaim:
     """Claim trial ``index`` of ``point`` before running it.
 
     The claim is the trial's child run (RUNNING, leased). Won: the dead claimants' runs of
     the trial are deleted, except the latest one holding a checkpoint, which is adopted
-    instead of our new run so that the trial resumes from it."""
+    instead of our new run so that the trial resumes from it. A checkpoint written under
+    other code (a driver of other code died while this one waited) is handled by ``stale``
+    as :func:`sweep.stale.check` handles one found before the sweep: ``"reuse"`` resumes it
+    under this code, ``"rerun"`` deletes it (the trial starts over), ``"refuse"`` withdraws
+    our claim and keeps it (``refused`` says why)."""
     key = trial_key(config, point, index)
 
     def current():
@@ -130,14 +138,31 @@ def claim_trial(client, exp_id, parent_id, config, point, index, owner) -> Trial
     if got.run_id is None:
         return TrialClaim(None, got.holder)
     run_id = got.run_id
-    stale = sorted(got.stale, key=lambda r: r.info.start_time)
-    keep = next((r for r in reversed(stale) if _resumable(config, r)), None)
+    dead = sorted(got.stale, key=lambda r: r.info.start_time)
+    keep = next((r for r in reversed(dead) if _resumable(config, r)), None)
+    if keep is not None and stale_trials.other_code(keep):
+        version = stale_trials.code_version()
+        if stale == "reuse":
+            stale_trials.resume_under(client, [keep], version)
+        elif stale == "rerun":
+            keep = None
+        else:
+            client.delete_run(run_id)
+            for run in dead:
+                if run is not keep:
+                    client.delete_run(run.info.run_id)
+            return TrialClaim(None, None, refused=(
+                f"{config.path}: sweep point '{point.label}', trial {index}: its checkpoint "
+                f"(run {keep.info.run_id}) was written under code version "
+                f"{keep.data.tags.get(stale_trials.CODE_TAG)}, now {version}; not resumed, "
+                "kept: pass --reuse-stale to resume it under this code or --rerun-stale to "
+                "start the trial over"))  # fmt: skip
     if keep is not None:
         leases.adopt(client, keep.info.run_id, owner)
         client.set_tag(keep.info.run_id, PARENT, parent_id)
         client.delete_run(run_id)
         run_id = keep.info.run_id
-    for run in stale:
+    for run in dead:
         if run is not keep:
             client.delete_run(run.info.run_id)
     return TrialClaim(run_id, None)

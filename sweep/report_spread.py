@@ -89,8 +89,8 @@ def _floor_sentence(lines: dict) -> str:
     floored = [f"`{v}`" for v, (_, _, params) in lines.items() if spread_floor(params)]
     if not floored:
         return ""
-    return (f" The policy of {', '.join(floored)} may not shrink below the root of its "
-            "`policy_var_min` (ours; the dashed line).")  # fmt: skip
+    return (f" Once fitted, the policy of {', '.join(floored)} may not shrink below the root "
+            "of its `policy_var_min` (ours; the dashed line).")  # fmt: skip
 
 
 def c0_sigma2(params: dict) -> float | None:

@@ -123,7 +123,7 @@ def run_sweep(
         cap = workers if (workers and (ray_address or os.environ.get("RAY_ADDRESS"))) else None
         heartbeat = leases.Heartbeat(tracking_uri)
         execution = _Execution(
-            client, exp_id, config, states, owner, heartbeat, tracking_uri, cap, echo
+            client, exp_id, config, states, owner, heartbeat, tracking_uri, cap, echo, stale
         )
         try:
             execution.run(jobs, show_progress)
@@ -190,8 +190,9 @@ class _Execution:
     """The submission loop of one driver: claim, submit, collect; wait for the trials
     other drivers hold, and take them over if their driver dies."""
 
-    def __init__(self, client, exp_id, config, states, owner, heartbeat, uri, cap, echo):
+    def __init__(self, client, exp_id, config, states, owner, heartbeat, uri, cap, echo, stale):
         self.client, self.exp_id, self.config, self.states = client, exp_id, config, states
+        self.stale = stale  # what a checkpoint of other code met at a claim gets
         self.owner, self.heartbeat, self.uri = owner, heartbeat, uri
         self.cap, self.echo = cap, echo
         self.queue: deque = deque()
@@ -258,8 +259,14 @@ class _Execution:
     def _submit(self, job: Job) -> None:
         config = self.config
         got = claim_trial(
-            self.client, self.exp_id, job.parent_id, config, job.point, job.index, self.owner
-        )
+            self.client, self.exp_id, job.parent_id, config, job.point, job.index, self.owner,
+            self.stale,
+        )  # fmt: skip
+        if got.refused:
+            self.echo(got.refused)
+            self.errors.append(got.refused)
+            self._end(job, None, ok=False)
+            return
         if got.run_id is None:
             self._held_elsewhere(job, got.holder)
             return

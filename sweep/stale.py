@@ -126,8 +126,9 @@ def check(client, exp_id: str, config, mode: str = "refuse", echo=print) -> int:
         client, [exp_id], f"tags.`{tracking.ROLE}` = 'trial' and attributes.status = 'FINISHED'"
     ):
         trials.setdefault(run.data.tags.get(tracking.POINT_KEY), []).append(run)
-    checkpointed = _checkpointed(client, exp_id, version)
-    report, handled = [], 0
+    # a config without checkpoints never resumes one (sweep.point_runs._resumable)
+    checkpointed = _checkpointed(client, exp_id, version) if config.checkpoint_every else {}
+    report, handled, labels = [], 0, set()
     for point in config.points:
         runs, reasons = _stale_runs(config, point, parents, trials, version)
         if runs:
@@ -137,6 +138,7 @@ def check(client, exp_id: str, config, mode: str = "refuse", echo=print) -> int:
             elif mode == "rerun":
                 _rerun(client, runs, parents)
             handled += len(runs)
+            labels.add(point.label)
         halfway = checkpointed.get(config.point_key(point), [])
         if halfway:
             codes = sorted({r.data.tags.get(CODE_TAG, "not recorded") for r in halfway})
@@ -145,14 +147,15 @@ def check(client, exp_id: str, config, mode: str = "refuse", echo=print) -> int:
                 f"code version {', '.join(codes)}, now {version}"
             )
             if mode == "reuse":
-                _resume_under(client, halfway, version)
+                resume_under(client, halfway, version)
             elif mode == "rerun":
                 for run in halfway:
                     client.delete_run(run.info.run_id)
             handled += len(halfway)
+            labels.add(point.label)
     if report and mode == "refuse":
         raise StaleError(
-            f"{config.path}: the store holds trials of {len(report)} sweep points recorded "
+            f"{config.path}: the store holds trials of {len(labels)} sweep points recorded "
             "with other code or other resolved settings:\n"
             + "\n".join(report)
             + "\npass --reuse-stale to keep them (they are re-keyed to the current code and "
@@ -165,23 +168,25 @@ def check(client, exp_id: str, config, mode: str = "refuse", echo=print) -> int:
     return handled
 
 
+def other_code(run, version: str | None = None) -> bool:
+    """Whether an unfinished trial run holds a checkpoint written under other code."""
+    version = version or code_version()
+    return bool(run.data.tags.get(CHECKPOINT_TAG)) and run.data.tags.get(CODE_TAG) != version
+
+
 def _checkpointed(client, exp_id: str, version: str) -> dict[str, list]:
     """Point key -> unfinished trial runs holding a checkpoint of other code, no live lease
     (a running driver's trial is its own business)."""
     found: dict[str, list] = {}
     for run in tracking.search(client, [exp_id], f"tags.`{tracking.ROLE}` = 'trial'"):
         tags = run.data.tags
-        if (
-            run.info.status != "FINISHED"
-            and tags.get(CHECKPOINT_TAG)
-            and tags.get(CODE_TAG) != version
-            and not leases.is_live(run)
-        ):
+        if run.info.status != "FINISHED" and other_code(run, version) and not leases.is_live(run):
             found.setdefault(tags.get(tracking.POINT_KEY), []).append(run)
     return found
 
 
-def _resume_under(client, runs, version: str) -> None:
+def resume_under(client, runs, version: str) -> None:
+    """Tag checkpointed trials of other code to resume under ``version``."""
     for run in runs:
         tags = run.data.tags
         was = f"{tags.get(CODE_TAG)} at episode {tags.get(CHECKPOINT_EPISODE, '?')}"

@@ -78,3 +78,17 @@ def test_the_learner_declares_it_and_stored_keys_stay():
     assert full_hyper("vip-i", {"policy_var_min": 1e-4})["policy_var_min"] == 1e-4
     with pytest.raises(vip.params.ParamError, match="policy_var_min"):
         vip.make_learner("vip-i", context_dim=1, param_dim=D_W, policy_var_min=-1.0)
+
+
+def test_a_learner_pickled_before_the_option_existed_resumes_without_it():
+    """A checkpoint holds the pickled learner: one written before ``policy_var_min`` (or
+    any ``added_later`` parameter) was declared comes back with the default, unfloored."""
+    import pickle
+
+    old = learned(rounds=3)
+    del old.policy_var_min, old._hp["policy_var_min"]  # as pickled by the older code
+    back = pickle.loads(pickle.dumps(old))
+    assert back.get_params()["policy_var_min"] is None
+    np.testing.assert_array_equal(
+        back.ask(np.zeros((5, 1))), learned(rounds=3).ask(np.zeros((5, 1)))
+    )

@@ -77,6 +77,8 @@ def test_a_floored_line_is_drawn_with_its_floor(tmp_path):
     ])  # fmt: skip
     text = report_spread.spread_section(Context(Reader(exp), tmp_path, ""))
     assert "`VIP floored` | 1 of 1 | 0: 0.0447 -> [0.01, 0.3] -> 0.01" in text
-    assert (
-        "The policy of `VIP floored` may not shrink below the root of its `policy_var_min`" in text
-    )
+    assert "the policy of `VIP floored` may not shrink below the root of its" in text
+    (floor,) = [line for line in report_spread._figure(
+        {"VIP floored": ([(0, np.zeros(3), np.ones(3))], 1, exp.points[0].params)}
+    ).axes[0].lines if line.get_linestyle() == "--"]  # fmt: skip
+    assert floor.get_ydata()[0] == 0.01  # the dashed line at sqrt(policy_var_min)

@@ -240,3 +240,39 @@ def test_a_checkpoint_of_other_code_is_refused_then_resumed_or_started_over(tmp_
     assert client.get_run(second.info.run_id).info.lifecycle_stage == "deleted"
     assert len(finished(client, exp_id)) == 2
     assert stale.check(client, exp_id, config) == 0
+
+
+def test_a_checkpoint_of_other_code_met_at_a_claim_follows_the_stale_mode(tmp_path, ray_client):
+    """The driver of other code died while this one waited: its checkpoint is met when the
+    trial is claimed, after the check before the sweep (:func:`sweep.point_runs.claim_trial`)."""
+    from sweep import leases
+
+    data = yaml.safe_load(yaml.safe_dump(BASE))
+    data["budget"]["checkpoint_every"] = 10
+    path = tmp_path / "stale.yaml"
+    path.write_text(yaml.safe_dump(data))
+    config = cfg.load(path)
+    report, client = sweep(config, tmp_path)
+    exp_id, point = report.experiment_id, config.points[0]
+    (parent,) = tracking.search(client, [exp_id], "tags.`vip.role` = 'point'")
+    first = next(r for r in finished(client, exp_id) if r.data.tags["vip.trial"] == "0")
+    halfway_under_other_code(client, first)
+
+    def claim(mode):
+        return point_runs.claim_trial(client, exp_id, parent.info.run_id, config, point, 0,
+                                      leases.new_owner(), mode)  # fmt: skip
+
+    got = claim("refuse")
+    assert got.run_id is None and "code version 0123456789abcdef" in got.refused
+    assert "--reuse-stale" in got.refused and first.info.run_id in got.refused
+    kept = client.get_run(first.info.run_id)
+    assert kept.info.lifecycle_stage == "active" and kept.info.status == "KILLED"
+    got = claim("reuse")
+    assert got.run_id == first.info.run_id  # adopted, to resume under this code
+    assert client.get_run(got.run_id).data.tags[stale.RESUMED_FROM].startswith("0123456789")
+    leases.release(client, got.run_id)
+    client.set_terminated(got.run_id, "KILLED")
+    client.set_tag(got.run_id, CODE_TAG, "0123456789abcdef")
+    got = claim("rerun")
+    assert got.run_id not in (None, first.info.run_id)  # a new run: the trial starts over
+    assert client.get_run(first.info.run_id).info.lifecycle_stage == "deleted"

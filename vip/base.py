@@ -50,6 +50,18 @@ class Learner:
             setattr(self, name, hyper.get(name, param.default))
         self._build()
 
+    def __setstate__(self, state: dict) -> None:
+        """Unpickle (a checkpoint), filling in the parameters declared since it was written
+        with their defaults: an ``added_later`` parameter's default is the behaviour before
+        it existed, so an older learner resumes as it would have run."""
+        self.__dict__.update(state)
+        for name, param in self.parameters.items():
+            if name not in state:
+                setattr(self, name, param.default)
+                if "_hp" in state and name not in self._hp:
+                    dims = {"context_dim": self.context_dim, "param_dim": self.param_dim}
+                    self._hp[name] = param.validate(name, param.default, dims)
+
     # -- hyperparameters (scikit-learn's get_params / set_params / clone) -----------
     @classmethod
     def check_params(cls, values: dict) -> None:
