@@ -212,13 +212,18 @@ def halfway_under_other_code(client, run) -> None:
     client.set_tag(run.info.run_id, CODE_TAG, "0123456789abcdef")
 
 
-def test_a_checkpoint_of_other_code_is_refused_then_resumed_or_started_over(tmp_path, ray_client):
+def swept_with_checkpoints(tmp_path):
+    """BASE with ``checkpoint_every``, swept once: the config and ``sweep``'s result."""
     data = yaml.safe_load(yaml.safe_dump(BASE))
     data["budget"]["checkpoint_every"] = 10
     path = tmp_path / "stale.yaml"
     path.write_text(yaml.safe_dump(data))
     config = cfg.load(path)
-    report, client = sweep(config, tmp_path)
+    return config, sweep(config, tmp_path)
+
+
+def test_a_checkpoint_of_other_code_is_refused_then_resumed_or_started_over(tmp_path, ray_client):
+    config, (report, client) = swept_with_checkpoints(tmp_path)
     exp_id = report.experiment_id
     first, second = sorted(finished(client, exp_id), key=lambda r: r.data.tags["vip.trial"])
     halfway_under_other_code(client, first)
@@ -247,12 +252,7 @@ def test_a_checkpoint_of_other_code_met_at_a_claim_follows_the_stale_mode(tmp_pa
     trial is claimed, after the check before the sweep (:func:`sweep.point_runs.claim_trial`)."""
     from sweep import leases
 
-    data = yaml.safe_load(yaml.safe_dump(BASE))
-    data["budget"]["checkpoint_every"] = 10
-    path = tmp_path / "stale.yaml"
-    path.write_text(yaml.safe_dump(data))
-    config = cfg.load(path)
-    report, client = sweep(config, tmp_path)
+    config, (report, client) = swept_with_checkpoints(tmp_path)
     exp_id, point = report.experiment_id, config.points[0]
     (parent,) = tracking.search(client, [exp_id], "tags.`vip.role` = 'point'")
     first = next(r for r in finished(client, exp_id) if r.data.tags["vip.trial"] == "0")
