@@ -140,6 +140,7 @@ def claim_trial(
     run_id = got.run_id
     dead = sorted(got.stale, key=lambda r: r.info.start_time)
     keep = next((r for r in reversed(dead) if _resumable(config, r)), None)
+    refused = None
     if keep is not None and stale_trials.other_code(keep):
         version = stale_trials.code_version()
         if stale == "reuse":
@@ -147,22 +148,22 @@ def claim_trial(
         elif stale == "rerun":
             keep = None
         else:
-            client.delete_run(run_id)
-            for run in dead:
-                if run is not keep:
-                    client.delete_run(run.info.run_id)
-            return TrialClaim(None, None, refused=(
+            refused = (
                 f"{config.path}: sweep point '{point.label}', trial {index}: its checkpoint "
                 f"(run {keep.info.run_id}) was written under code version "
                 f"{keep.data.tags.get(stale_trials.CODE_TAG)}, now {version}; not resumed, "
                 "kept: pass --reuse-stale to resume it under this code or --rerun-stale to "
-                "start the trial over"))  # fmt: skip
-    if keep is not None:
+                "start the trial over"
+            )
+    if keep is not None and refused is None:
         leases.adopt(client, keep.info.run_id, owner)
         client.set_tag(keep.info.run_id, PARENT, parent_id)
-        client.delete_run(run_id)
+    if keep is not None:
+        client.delete_run(run_id)  # our new run: the trial is the kept one's
         run_id = keep.info.run_id
     for run in dead:
         if run is not keep:
             client.delete_run(run.info.run_id)
+    if refused is not None:
+        return TrialClaim(None, None, refused)
     return TrialClaim(run_id, None)

@@ -178,10 +178,10 @@ def _checkpointed(client, exp_id: str, version: str) -> dict[str, list]:
     """Point key -> unfinished trial runs holding a checkpoint of other code, no live lease
     (a running driver's trial is its own business)."""
     found: dict[str, list] = {}
-    for run in tracking.search(client, [exp_id], f"tags.`{tracking.ROLE}` = 'trial'"):
-        tags = run.data.tags
-        if run.info.status != "FINISHED" and other_code(run, version) and not leases.is_live(run):
-            found.setdefault(tags.get(tracking.POINT_KEY), []).append(run)
+    unfinished = f"tags.`{tracking.ROLE}` = 'trial' and attributes.status != 'FINISHED'"
+    for run in tracking.search(client, [exp_id], unfinished):
+        if other_code(run, version) and not leases.is_live(run):
+            found.setdefault(run.data.tags.get(tracking.POINT_KEY), []).append(run)
     return found
 
 
