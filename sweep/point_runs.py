@@ -87,7 +87,7 @@ def finished_trials(client, exp_id: str, config, point) -> dict[int, object]:
                 done[index] = run
         elif leases.is_live(run):
             continue  # another driver's trial, running now
-        elif _resumable(config, run):
+        elif _resumable(run):
             if index in resumable:
                 client.delete_run(resumable[index].info.run_id)
             resumable[index] = run
@@ -99,12 +99,10 @@ def finished_trials(client, exp_id: str, config, point) -> dict[int, object]:
     return done
 
 
-def _resumable(config, run) -> bool:
-    return bool(
-        getattr(config, "checkpoint_every", None)
-        and run.info.status != "FINISHED"
-        and run.data.tags.get(CHECKPOINT_TAG)
-    )
+def _resumable(run) -> bool:
+    # Whatever the config's checkpoint_every: a config run without checkpoints still
+    # resumes a dead trial's checkpoint rather than deleting it (sweep.runner).
+    return bool(run.info.status != "FINISHED" and run.data.tags.get(CHECKPOINT_TAG))
 
 
 @dataclass
@@ -139,7 +137,7 @@ def claim_trial(
         return TrialClaim(None, got.holder)
     run_id = got.run_id
     dead = sorted(got.stale, key=lambda r: r.info.start_time)
-    keep = next((r for r in reversed(dead) if _resumable(config, r)), None)
+    keep = next((r for r in reversed(dead) if _resumable(r)), None)
     refused = None
     if keep is not None and stale_trials.other_code(keep):
         version = stale_trials.code_version()

@@ -30,6 +30,7 @@ from mlflow.exceptions import MlflowException
 from sweep import leases, local_ray, tracking, ui_view
 from sweep import stale as stale_trials
 from sweep.aggregates import finalize_point, summary_rows
+from sweep.checkpoint import TAG as CHECKPOINT_TAG
 from sweep.checkpoint import TrialCheckpoints
 from sweep.config import Config, Point
 from sweep.point_runs import claim_trial, ensure_parent, finished_trials
@@ -274,8 +275,13 @@ class _Execution:
         self.heartbeat.add(job.run_id)
         options, pg = trial_options(config, job.point)
         checkpoints = None
-        if config.checkpoint_every:
-            checkpoints = TrialCheckpoints(self.uri, job.run_id, config.checkpoint_every)
+        every = config.checkpoint_every
+        if not every and self.client.get_run(job.run_id).data.tags.get(CHECKPOINT_TAG):
+            # an adopted run's checkpoint, met by a config without checkpoints: resume it
+            # and write no more (none falls due before the end of the budget)
+            every = job.point.spec()["episodes"]
+        if every:
+            checkpoints = TrialCheckpoints(self.uri, job.run_id, every)
         key = tracking.trial_key(config, job.point, job.index)
         spec = {**job.point.spec(), "actors": job.point.actors}
         ref = run_trial_task.options(**options).remote(

@@ -126,8 +126,8 @@ def check(client, exp_id: str, config, mode: str = "refuse", echo=print) -> int:
         client, [exp_id], f"tags.`{tracking.ROLE}` = 'trial' and attributes.status = 'FINISHED'"
     ):
         trials.setdefault(run.data.tags.get(tracking.POINT_KEY), []).append(run)
-    # a config without checkpoints never resumes one (sweep.point_runs._resumable)
-    checkpointed = _checkpointed(client, exp_id, version) if config.checkpoint_every else {}
+    # with or without checkpoint_every, a dead trial's checkpoint is resumed (sweep.runner)
+    checkpointed = _checkpointed(client, exp_id, version)
     report, handled, labels = [], 0, set()
     for point in config.points:
         runs, reasons = _stale_runs(config, point, parents, trials, version)

@@ -11,7 +11,8 @@
   with its seeds, its curve as metrics and ``curve.json``; FINISHED is its last write, so
   a child that is not FINISHED and not held by a live driver is half-written or failed
   and is run again. With ``budget.checkpoint_every`` the trial's task writes checkpoints
-  into it (``sweep.checkpoint``), and a dead claimant's child that holds one is resumed.
+  into it (``sweep.checkpoint``), and a dead claimant's child that holds one is resumed
+  (by a run of the config with or without ``checkpoint_every``).
 
 Everything goes through ``MlflowClient.log_batch`` (chunked to MLflow's batch limits).
 """

@@ -218,7 +218,12 @@ def test_killed_driver_resumes_the_trial_from_its_checkpoint(ray_cluster, tmp_pa
         f"#0: checkpoint at {killed_at} of 60 episodes (resumes there)"
     ), status.output  # what the next run resumes, before it is run
 
-    proc = start(path, tmp_path, ray_cluster.address)
+    # the resuming run is of the config without checkpoint_every: the dead trial's
+    # checkpoint is still resumed, not deleted (sweep.point_runs._resumable, sweep.runner)
+    path_no_ckpt = tmp_path / "no-ckpt" / "ckpt-kill.yaml"
+    path_no_ckpt.parent.mkdir()
+    path_no_ckpt.write_text(yaml.safe_dump(no_ckpt))
+    proc = start(path_no_ckpt, tmp_path, ray_cluster.address)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err[-3000:]
     (run,) = trial_runs(tmp_path, config.name)
