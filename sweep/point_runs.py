@@ -110,6 +110,7 @@ class TrialClaim:
     run_id: str | None  # the trial's run, ours to run and log into
     holder: object | None  # else the run of the driver that holds or finished the trial
     refused: str | None = None  # else why the trial is not run (its checkpoint is kept)
+    adopted: bool = False  # run_id is a dead claimant's, holding a checkpoint to resume
 
 
 def claim_trial(
@@ -164,4 +165,4 @@ def claim_trial(
             client.delete_run(run.info.run_id)
     if refused is not None:
         return TrialClaim(None, None, refused)
-    return TrialClaim(run_id, None)
+    return TrialClaim(run_id, None, adopted=keep is not None)

@@ -30,7 +30,6 @@ from mlflow.exceptions import MlflowException
 from sweep import leases, local_ray, tracking, ui_view
 from sweep import stale as stale_trials
 from sweep.aggregates import finalize_point, summary_rows
-from sweep.checkpoint import TAG as CHECKPOINT_TAG
 from sweep.checkpoint import TrialCheckpoints
 from sweep.config import Config, Point
 from sweep.point_runs import claim_trial, ensure_parent, finished_trials
@@ -276,7 +275,7 @@ class _Execution:
         options, pg = trial_options(config, job.point)
         checkpoints = None
         every = config.checkpoint_every
-        if not every and self.client.get_run(job.run_id).data.tags.get(CHECKPOINT_TAG):
+        if not every and got.adopted:
             # an adopted run's checkpoint, met by a config without checkpoints: resume it
             # and write no more (none falls due before the end of the budget)
             every = job.point.spec()["episodes"]

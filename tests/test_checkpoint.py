@@ -231,6 +231,8 @@ def test_killed_driver_resumes_the_trial_from_its_checkpoint(ray_cluster, tmp_pa
     resumed_at = int(run.data.tags["vip.resumed_at"])
     print(f"checkpoint at {killed_at} when killed; resumed at {resumed_at} of 60")
     assert resumed_at >= killed_at  # the killed trial's work was not done again
+    # ... and wrote no checkpoint after it (the config has none)
+    assert run.data.tags["vip.checkpoint_episode"] == str(resumed_at)
     # its CPU is of the resumed process only, and the report's CPU column says so
     from sweep.report_data import StoreReader
     from sweep.report_robots import cpu_text

@@ -276,3 +276,24 @@ def test_a_checkpoint_of_other_code_met_at_a_claim_follows_the_stale_mode(tmp_pa
     got = claim("rerun")
     assert got.run_id not in (None, first.info.run_id)  # a new run: the trial starts over
     assert client.get_run(first.info.run_id).info.lifecycle_stage == "deleted"
+
+
+def test_a_config_without_checkpoints_keeps_a_checkpoint_of_other_code(tmp_path, ray_client):
+    """A run of the config without ``checkpoint_every`` resumes a dead trial's checkpoint
+    too (:mod:`sweep.runner`; before 2026-12-24's fifth session it deleted it), so it meets
+    other code's checkpoint as the checkpointed config does: refused, kept, then reused."""
+    _, (report, client) = swept_with_checkpoints(tmp_path)
+    first = next(
+        r for r in finished(client, report.experiment_id) if r.data.tags["vip.trial"] == "0"
+    )
+    halfway_under_other_code(client, first)
+    plain = load(tmp_path)
+    assert plain.checkpoint_every is None
+    with pytest.raises(stale.StaleError, match="0123456789abcdef"):
+        sweep(plain, tmp_path)
+    assert client.get_run(first.info.run_id).info.status == "KILLED"  # nothing lost
+    report, client = sweep(plain, tmp_path, stale="reuse")
+    assert report.ran == 1
+    resumed = client.get_run(first.info.run_id)  # the same run, adopted and finished
+    assert resumed.info.status == "FINISHED"
+    assert resumed.data.tags[stale.RESUMED_FROM] == "0123456789abcdef at episode 10"
