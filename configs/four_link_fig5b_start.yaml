@@ -128,6 +128,18 @@
 # paper's; as pycma's minstd) floors the eigenvalues of the sampled policy's covariance at a
 # spread of 0.01, leaving the projection untouched. Is the collapse what holds VIP back? It
 # differs from "sigma2 0.002 ... push hidden" in policy_var_min alone.
+# "n_act 40 ... push hidden" (ours, a diagnostic of VIP's weighting): floored or not, VIP's
+# one plan stays at 1-10 of 16. On this line Algorithm 1's tempering (lines 7-10) acts in
+# every iteration of every policy: the effective number of samples sum p_R / max p_R sits
+# at 10-12, i.e. at n_act (measured over the first 3000 episodes, vip.PolicyResult's
+# n_effective), so n_act = 10, not the cost model, decides the target, and 10 samples
+# cannot shape a Gaussian over 39 plan parameters (the policy's spread collapses). n_act 40
+# (just above the 39 parameters; the paper varied it between 5 and 15 for state spaces of
+# 1-4 dimensions) asks whether a target spread over enough samples lets VIP refine its plan
+# as one-plan CMA-ES does. It differs from "sigma2 0.002 ... push hidden" in n_act alone.
+# "n_act 40 ... 1 direction no noise torque x1.25" (ours, its control): the one nominal push
+# on that robot, which n_act 10 balances in 3 of 3 trials: does n_act 40 learn a single push
+# as well? It differs from "1 direction no noise torque x1.25" in n_act alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -303,3 +315,13 @@ variants:
     hyper: {init_action_var: 0.002, N: 3000, policy_var_min: 1.0e-4}
     plant: {options: {torque_scale: 1.25}}
     sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
+  VIP-I sigma2 0.002 n_act 40 one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000, n_act: 40}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
+  VIP-I sigma2 0.002 n_act 40 one policy a batch 1 direction no noise torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002, n_act: 40}
+    plant: {options: {n_forces: 1, force_noise: 0.0, torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}
