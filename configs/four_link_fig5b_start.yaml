@@ -129,11 +129,12 @@
 # spread of 0.01, leaving the projection untouched. Is the collapse what holds VIP back? It
 # differs from "sigma2 0.002 ... push hidden" in policy_var_min alone.
 # "n_act 40 ... push hidden" (ours, a diagnostic of VIP's weighting): floored or not, VIP's
-# one plan stays at 1-10 of 16. On this line Algorithm 1's tempering (lines 7-10) acts in
-# every iteration of every policy: the effective number of samples sum p_R / max p_R sits
-# at 10-12, i.e. at n_act (measured over the first 3000 episodes, vip.PolicyResult's
-# n_effective), so n_act = 10, not the cost model, decides the target, and 10 samples
-# cannot shape a Gaussian over 39 plan parameters (the policy's spread collapses). n_act 40
+# one plan stays at 1-10 of 16. On this line Algorithm 1's tempering (lines 7-10) acted in
+# every iteration read: the effective number of samples sum p_R / max p_R sat at 10-13,
+# i.e. at n_act (vip.PolicyResult's n_effective, the last policy before each of the first
+# five evaluations of a local run), so n_act = 10, not the cost model, decides the
+# target, and 10 samples cannot shape a Gaussian over 39 plan parameters (the policy's
+# spread collapses). n_act 40
 # (just above the 39 parameters; the paper varied it between 5 and 15 for state spaces of
 # 1-4 dimensions) asks whether a target spread over enough samples lets VIP refine its plan
 # as one-plan CMA-ES does. It differs from "sigma2 0.002 ... push hidden" in n_act alone.
