@@ -273,16 +273,16 @@ class _Execution:
         job.run_id = got.run_id
         self.heartbeat.add(job.run_id)
         options, pg = trial_options(config, job.point)
+        spec = {**job.point.spec(), "actors": job.point.actors}
         checkpoints = None
         every = config.checkpoint_every
         if not every and got.adopted:
             # an adopted run's checkpoint, met by a config without checkpoints: resume it
             # and write no more (none falls due before the end of the budget)
-            every = job.point.spec()["episodes"]
+            every = spec["episodes"]
         if every:
             checkpoints = TrialCheckpoints(self.uri, job.run_id, every)
         key = tracking.trial_key(config, job.point, job.index)
-        spec = {**job.point.spec(), "actors": job.point.actors}
         ref = run_trial_task.options(**options).remote(
             spec, job.seeds, pg, self.board, key, checkpoints
         )
