@@ -360,7 +360,8 @@ def slim(store, out_dir, max_steps):
     mb = 1024 * 1024
     click.echo(
         f"{out_dir}: {sizes['after'] / mb:.1f} MB (was {sizes['before'] / mb:.1f} MB, "
-        f"{sizes['rows_deleted']} history rows dropped, PNGs "
+        f"{sizes['rows_deleted']} history rows dropped, {sizes['runs_purged']} deleted runs "
+        f"purged, PNGs "
         f"{sizes['png_bytes_saved'] / mb:.1f} MB smaller, curve.json "
         f"{sizes['json_bytes_saved'] / mb:.1f} MB smaller)"
     )

@@ -26,6 +26,11 @@ wherever the repository is cloned.
   ``log_dict`` gives it (:func:`compact_json`): the same JSON, read back equal (Python's
   float ``repr`` round-trips), a third of the bytes less (measured on the shipped store at
   the end of 2026-12-21: 9.4 MiB of 1223 files to 6.0 MiB).
+- ``slim`` then purges the deleted runs themselves (withdrawn claims, superseded figure6,
+  robustness and trial runs) with MLflow's own ``mlflow gc`` (:func:`purge_deleted_runs`):
+  their tags, parameters and latest values were 4.2 of the store's 30.0 MB database at the
+  end of 2026-12-24 (473 of 2131 runs). The report, ``compare``, ``status`` and a resumed
+  ``run`` read active runs only, and the parents of active runs are kept.
 - ``relocate(store)``: MLflow records absolute artifact URIs; this rewrites the ones of
   runs and experiments to ``store/mlruns`` where the store is now, so that a later
   ``vip-sweep run --store`` extends the moved store in place (``report`` does not need it:
@@ -33,15 +38,18 @@ wherever the repository is cloned.
 
 Both edit MLflow's SQLite schema directly (``metrics``, ``tags``, ``runs``, ``experiments``
 of MLflow 3.18, the pinned version); MLflow's API has no call that deletes a metric
-history or moves an artifact root.
+history or moves an artifact root. Deleted runs are purged through ``mlflow gc``.
 """
 
 from __future__ import annotations
 
+import logging
 import shutil
 import sqlite3
 from pathlib import Path
 from urllib.parse import unquote, urlparse
+
+log = logging.getLogger(__name__)
 
 KEEP = ("seconds", "cpu_seconds")  # one-off trial metrics, logged at step 0
 
@@ -151,10 +159,68 @@ def thin_point_histories(con: sqlite3.Connection, max_steps: int) -> int:
     return deleted
 
 
+def purge_deleted_runs(store: Path) -> int:
+    """Permanently delete the runs of ``store`` in MLflow's ``deleted`` stage with ``mlflow
+    gc`` (a subprocess of this interpreter: the CLI is MLflow's public way to do it); the
+    number purged, counted after it. Kept: a deleted run that an active run names as its
+    parent (``get_run`` on a finished trial's parent must keep working: figure6,
+    robustness). Not run at all if an experiment is deleted, since ``gc`` would then purge
+    that experiment and its active runs too (logged). Each run to purge is first pointed at
+    its folder in ``store`` (already gone), so that ``gc`` deletes no artifacts elsewhere
+    whatever its URI was. A failing ``gc``, or a run it should have purged and did not,
+    raises with its output."""
+    import subprocess
+    import sys
+
+    store = Path(store).resolve()
+    uri = f"sqlite:///{store / 'mlflow.db'}"
+    con = sqlite3.connect(store / "mlflow.db")
+    try:
+        (experiments,) = con.execute(
+            "SELECT count(*) FROM experiments WHERE lifecycle_stage = 'deleted'"
+        ).fetchone()
+        if experiments:
+            log.warning("%s: %d deleted experiments; deleted runs not purged", store, experiments)
+            return 0
+        doomed = [
+            (run, exp)
+            for run, exp in con.execute(
+                "SELECT run_uuid, experiment_id FROM runs WHERE lifecycle_stage = 'deleted' "
+                "AND run_uuid NOT IN (SELECT t.value FROM tags t JOIN runs r ON "
+                "r.run_uuid = t.run_uuid WHERE t.key = 'mlflow.parentRunId' "
+                "AND r.lifecycle_stage = 'active')"
+            )
+        ]
+        with con:
+            for run, exp in doomed:
+                here = (store / "mlruns" / str(exp) / run / "artifacts").as_uri()
+                con.execute("UPDATE runs SET artifact_uri = ? WHERE run_uuid = ?", (here, run))
+    finally:
+        con.close()
+    if not doomed:
+        return 0
+    done = subprocess.run(
+        [sys.executable, "-m", "mlflow", "gc", "--backend-store-uri", uri, "--tracking-uri", uri]
+        + ["--run-ids", ",".join(run for run, _ in doomed)],
+        capture_output=True,
+        text=True,
+    )
+    con = sqlite3.connect(store / "mlflow.db")
+    marks = ",".join("?" for _ in doomed)
+    (left,) = con.execute(
+        f"SELECT count(*) FROM runs WHERE run_uuid IN ({marks})", [run for run, _ in doomed]
+    ).fetchone()
+    con.close()
+    if done.returncode != 0 or left:
+        output = (done.stdout + done.stderr).strip()[-2000:]
+        raise RuntimeError(f"mlflow gc on {store} left {left} of {len(doomed)} runs: {output}")
+    return len(doomed)
+
+
 def slim(src, dst, max_steps: int | None = None) -> dict:
-    """Copy the store ``src`` to ``dst`` without per-trial metric histories and without the
-    artifacts and metric histories of deleted runs, and with the sweep points' histories
-    thinned to ``max_steps`` steps if given; sizes in bytes."""
+    """Copy the store ``src`` to ``dst`` without per-trial metric histories and without
+    deleted runs (their artifacts, then the runs: :func:`purge_deleted_runs`), and with the
+    sweep points' histories thinned to ``max_steps`` steps if given; sizes in bytes."""
     if max_steps is not None and max_steps < 2:
         raise ValueError(f"max_steps must keep the first and the last step (>= 2), got {max_steps}")
     src, dst = Path(src).resolve(), Path(dst).resolve()
@@ -174,10 +240,10 @@ def slim(src, dst, max_steps: int | None = None) -> dict:
             f"AND key NOT LIKE 'final\\_%' ESCAPE '\\' AND key NOT IN ({marks})",
             KEEP,
         ).rowcount
-        # deleted runs (withdrawn claims, superseded figure6 runs) stay rows, as MLflow keeps
-        # them, but their artifacts and metric histories are not worth shipping (a figure6
-        # run holds ~9 MB; each withdrawn point claim keeps its point's curves, which were a
-        # third of the metric rows at the end of 2026-12-18). Their latest values stay.
+        # deleted runs (withdrawn claims, superseded figure6 runs) are not worth shipping (a
+        # figure6 run holds ~9 MB; each withdrawn point claim keeps its point's curves, which
+        # were a third of the metric rows at the end of 2026-12-18): their histories and
+        # artifacts go here, the runs themselves with purge_deleted_runs below.
         deleted += con.execute(
             "DELETE FROM metrics WHERE run_uuid IN "
             "(SELECT run_uuid FROM runs WHERE lifecycle_stage = 'deleted')"
@@ -192,15 +258,17 @@ def slim(src, dst, max_steps: int | None = None) -> dict:
         for directory in (dst / "mlruns").glob(f"*/{run_id}"):
             shutil.rmtree(directory)
             dropped += 1
+    relocate(dst)
+    purged = purge_deleted_runs(dst)
     con = sqlite3.connect(dst / "mlflow.db")
     con.execute("VACUUM")
     con.close()
-    relocate(dst)
     repacked = sum(repack_png(p) for p in sorted((dst / "mlruns").rglob("learning_curve.png")))
     compacted = sum(compact_json(p) for p in sorted((dst / "mlruns").rglob("curve.json")))
     return {
         "rows_deleted": deleted,
         "artifact_dirs_dropped": dropped,
+        "runs_purged": purged,
         "png_bytes_saved": repacked,
         "json_bytes_saved": compacted,
         "before": (src / "mlflow.db").stat().st_size + _size(src / "mlruns"),

@@ -335,7 +335,12 @@ def test_a_slim_copy_renders_the_same_report_and_points_at_itself(store, tmp_pat
     client.log_artifact(doomed, str(tmp_path / "big.txt"))
     for step in range(3):
         client.log_metric(doomed, "median_cost", 10.0 - step, step=step)
+    client.log_param(doomed, "label", "withdrawn")
     client.delete_run(doomed)
+    # a deleted run that an active run names as its parent is kept (get_run on it must work)
+    parent = client.create_run("1").info.run_id
+    child = client.create_run("1", tags={"mlflow.parentRunId": parent}).info.run_id
+    client.delete_run(parent)
     assert list(source.glob(f"mlruns/*/{doomed}"))
     store = source
     before = render(store, tmp_path / "a", smoke=True).read_text()
@@ -346,9 +351,20 @@ def test_a_slim_copy_renders_the_same_report_and_points_at_itself(store, tmp_pat
         assert con.execute(
             "SELECT count(*) FROM metrics WHERE run_uuid = ?", (doomed,)
         ).fetchone() == (0,)
+        for table in ("runs", "tags", "params", "latest_metrics"):  # purged by mlflow gc
+            assert con.execute(
+                f"SELECT count(*) FROM {table} WHERE run_uuid = ?", (doomed,)
+            ).fetchone() == (0,)
+        assert con.execute("SELECT count(*) FROM runs").fetchone()[0] > 0
         assert con.execute(
-            "SELECT count(*) FROM runs WHERE run_uuid = ?", (doomed,)
-        ).fetchone() == (1,)
+            "SELECT run_uuid, lifecycle_stage FROM runs WHERE run_uuid IN (?, ?) ORDER BY "
+            "lifecycle_stage",
+            (child, parent),
+        ).fetchall() == [(child, "active"), (parent, "deleted")]
+    assert sizes["runs_purged"] == 1
+    # the source is untouched: its artifact and its deleted run
+    assert list(source.glob(f"mlruns/*/{doomed}/artifacts/big.txt"))
+    assert client.get_run(doomed).info.lifecycle_stage == "deleted"
     assert sizes["rows_deleted"] > 0 and sizes["after"] < sizes["before"]
     reader = StoreReader(tmp_path / "results")
     runs = tracking.search(reader.client, ["1", "2"], "tags.`vip.role` = 'trial'")
