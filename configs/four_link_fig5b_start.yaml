@@ -141,6 +141,13 @@
 # "n_act 40 ... 1 direction no noise torque x1.25" (ours, its control): the one nominal push
 # on that robot, which n_act 10 balances in 3 of 3 trials: does n_act 40 learn a single push
 # as well? It differs from "1 direction no noise torque x1.25" in n_act alone.
+# "VIP-full ... push hidden" (ours on this task; the paper ran VIP-full on the 2-link robot
+# only, Figure 4a, and VIP-diag here for its cost): the push-hidden 0.002 line with
+# learn_sigma: true, so the factors sigma_i^2 of C_0 are learned per plan parameter (Section
+# 4.2) rather than fixed at 0.002 (their start). n_act 10 and 40, spread bounds and floors
+# left VIP's one plan at 1-10 of 16: is VIP-full, the paper's best learner in Figure 4a, the
+# one that refines its plan as one-plan CMA-ES does? It differs from "sigma2 0.002 ... push
+# hidden" in learn_sigma alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -326,3 +333,8 @@ variants:
     hyper: {init_action_var: 0.002, n_act: 40}
     plant: {options: {n_forces: 1, force_noise: 0.0, torque_scale: 1.25}}
     sweep: {budget.situations_per_batch: [1], budget.episodes: [15000]}
+  VIP-full sigma2 0.002 one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000, learn_sigma: true}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
