@@ -172,8 +172,10 @@ def purge_deleted_runs(store: Path) -> int:
     import subprocess
     import sys
 
+    from sweep.tracking import default_tracking_uri
+
     store = Path(store).resolve()
-    uri = f"sqlite:///{store / 'mlflow.db'}"
+    uri = default_tracking_uri(store)
     con = sqlite3.connect(store / "mlflow.db")
     try:
         (experiments,) = con.execute(
