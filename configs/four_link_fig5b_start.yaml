@@ -148,6 +148,14 @@
 # left VIP's one plan at 1-10 of 16: is VIP-full, the paper's best learner in Figure 4a, the
 # one that refines its plan as one-plan CMA-ES does? It differs from "sigma2 0.002 ... push
 # hidden" in learn_sigma alone.
+# "P_z 10 ... push hidden" (ours on this task; P_z 10 is the paper's Cannon value): Section 4's
+# penalty -P_z stands in for log p_R where p_R ~ 0, clamped at -P_z relative to the largest
+# p_R (vip.reward.clamp_log_target). After Algorithm 1's tempering the target's log p_R
+# reached only -29 to -36 on the push-hidden 0.002 line (a local probe, its first 1,500
+# episodes; median -14 to -18), so the paper's P_z = 1e5, and 300, never bind here: the
+# lines above ran with no penalty in effect. At 10 the clamp holds some 80-90 % of the
+# samples at -10: does a bounded penalty for q's mass on poor samples keep VIP's one plan
+# from collapsing onto the ten best? It differs from "sigma2 0.002 ... push hidden" in P_z.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -336,5 +344,10 @@ variants:
   VIP-full sigma2 0.002 one policy a batch N 3000 push hidden torque x1.25:
     projection: I
     hyper: {init_action_var: 0.002, N: 3000, learn_sigma: true}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
+  VIP-I sigma2 0.002 P_z 10 one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000, P_z: 10.0}
     plant: {options: {torque_scale: 1.25}}
     sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
