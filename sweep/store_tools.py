@@ -31,6 +31,9 @@ wherever the repository is cloned.
   their tags, parameters and latest values were 4.2 of the store's 30.0 MB database at the
   end of 2026-12-24 (473 of 2131 runs). The report, ``compare``, ``status`` and a resumed
   ``run`` read active runs only, and the parents of active runs are kept.
+- ``slim`` copies the database with SQLite's online backup (:func:`copy_database`), so a
+  store can be slimmed while a driver writes to it; artifacts written after that moment
+  are copied too, but the copy's database does not name them.
 - ``relocate(store)``: MLflow records absolute artifact URIs; this rewrites the ones of
   runs and experiments to ``store/mlruns`` where the store is now, so that a later
   ``vip-sweep run --store`` extends the moved store in place (``report`` does not need it:
@@ -127,6 +130,20 @@ def relocate(store) -> int:
                     con.execute(f"UPDATE {table} SET {column} = ? WHERE {key} = ?", (new, ident))
                     changed += 1
     return changed
+
+
+def copy_database(src: Path, dst: Path) -> None:
+    """Copy the SQLite database ``src`` to ``dst`` with SQLite's online backup, so that the
+    copy is one committed state even while a sweep driver writes to ``src`` (a file copy
+    could catch a transaction's pages half written). The backup waits out a writer's lock
+    (Python's ``backup`` retries on SQLITE_BUSY) rather than failing."""
+    source = sqlite3.connect(src, timeout=60)
+    target = sqlite3.connect(dst)
+    try:
+        source.backup(target)
+    finally:
+        target.close()
+        source.close()
 
 
 def thinned_steps(steps: list[int], max_steps: int) -> set[int]:
@@ -231,7 +248,7 @@ def slim(src, dst, max_steps: int | None = None) -> dict:
     if (dst / "mlflow.db").exists() or (dst / "mlruns").exists():
         raise FileExistsError(f"{dst} already holds a store; slim writes a fresh copy")
     dst.mkdir(parents=True, exist_ok=True)
-    shutil.copy2(src / "mlflow.db", dst / "mlflow.db")
+    copy_database(src / "mlflow.db", dst / "mlflow.db")
     if (src / "mlruns").is_dir():
         shutil.copytree(src / "mlruns", dst / "mlruns")
     with sqlite3.connect(dst / "mlflow.db") as con:
