@@ -135,14 +135,18 @@ def relocate(store) -> int:
 def copy_database(src: Path, dst: Path) -> None:
     """Copy the SQLite database ``src`` to ``dst`` with SQLite's online backup, so that the
     copy is one committed state even while a sweep driver writes to ``src`` (a file copy
-    could catch a transaction's pages half written). The backup waits out a writer's lock
-    (Python's ``backup`` retries on SQLITE_BUSY) rather than failing."""
-    source = sqlite3.connect(src, timeout=60)
-    target = sqlite3.connect(dst)
+    can catch a transaction's pages half written: ``tests/test_store_copy.py``). A WAL
+    database's uncheckpointed commits are included. The backup waits for a writer's lock
+    as long as it is held (CPython's ``backup`` retries on SQLITE_BUSY without a limit;
+    an MLflow write holds it for milliseconds)."""
+    source = sqlite3.connect(src)
     try:
-        source.backup(target)
+        target = sqlite3.connect(dst)
+        try:
+            source.backup(target)
+        finally:
+            target.close()
     finally:
-        target.close()
         source.close()
 
 
