@@ -91,6 +91,11 @@ def clamp_log_target(log_p_R: np.ndarray, P_z: float) -> np.ndarray:
     ``p_R`` (which tempering has normalised to 1), so ``log p_R`` is clamped at ``-P_z``.
     This is continuous in ``p_R`` and makes ``P_z`` the paper's penalty for including
     samples of (almost) zero target probability in ``q``.
+
+    Since the clamp follows the tempering (Alg. 1 lines 7-10), which raises ``p_R`` to
+    powers below 1 until ``n_act`` samples count, large ``P_z`` rarely bind: on the 4-link
+    task the tempered ``log p_R`` reached only about -36 (README), so the paper's 1e5 acts
+    as no clamp there.
     """
     return np.maximum(log_p_R, -float(P_z))
 
