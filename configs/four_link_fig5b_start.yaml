@@ -152,9 +152,9 @@
 # penalty -P_z stands in for log p_R where p_R ~ 0, clamped at -P_z relative to the largest
 # p_R (vip.reward.clamp_log_target). After Algorithm 1's tempering the target's log p_R
 # reached only -29 to -36 on the push-hidden 0.002 line (a local probe, its first 1,500
-# episodes; median -14 to -18), so the paper's P_z = 1e5, and 300, never bind here: the
-# lines above ran with no penalty in effect. At 10 the clamp holds some 80-90 % of the
-# samples at -10: does a bounded penalty for q's mass on poor samples keep VIP's one plan
+# episodes; median -14 to -18), so by that margin the paper's P_z = 1e5 almost surely never
+# binds here: the lines above ran with no penalty in effect. In the probe 80-90 % of the
+# samples fell below -10, so at 10 the clamp holds most of them: does a bounded penalty for q's mass on poor samples keep VIP's one plan
 # from collapsing onto the ten best? It differs from "sigma2 0.002 ... push hidden" in P_z.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
