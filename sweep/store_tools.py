@@ -49,6 +49,7 @@ from __future__ import annotations
 import logging
 import shutil
 import sqlite3
+from contextlib import closing
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
@@ -139,15 +140,8 @@ def copy_database(src: Path, dst: Path) -> None:
     database's uncheckpointed commits are included. The backup waits for a writer's lock
     as long as it is held (CPython's ``backup`` retries on SQLITE_BUSY without a limit;
     an MLflow write holds it for milliseconds)."""
-    source = sqlite3.connect(src)
-    try:
-        target = sqlite3.connect(dst)
-        try:
-            source.backup(target)
-        finally:
-            target.close()
-    finally:
-        source.close()
+    with closing(sqlite3.connect(src)) as source, closing(sqlite3.connect(dst)) as target:
+        source.backup(target)
 
 
 def thinned_steps(steps: list[int], max_steps: int) -> set[int]:
