@@ -156,6 +156,18 @@
 # binds here: the lines above ran with no penalty in effect. In the probe 80-90 % of the
 # samples fell below -10, so at 10 the clamp holds most of them: does a bounded penalty for q's mass on poor samples keep VIP's one plan
 # from collapsing onto the ten best? It differs from "sigma2 0.002 ... push hidden" in P_z.
+# "no rho ... push hidden" (ours, a diagnostic of Algorithm 1's target): with the push hidden
+# every sample's context is 0, so the cost model's baseline V is one constant, which the
+# tempering's normalisation removes; its rho is the one part of it that acts, setting how
+# much the last weights count against the costs in log v_i - C_i / rho (line 6) before
+# lines 7-10 temper the whole. rho comes out at about the weighted spread of the costs, so
+# C_i / rho varies by about 1-17 over the window, while log v_i (the sharp N(w | 0.5, 0.002
+# I) of line 2, then q's own density) varies by 5-160: on this line the target favours the
+# samples q already likes over the cheap ones (a local probe, its first 1,500 episodes:
+# the 10 heaviest samples with rho and with rho = 1 share 0-4). use_rho: false (the
+# paper's Algorithm 1 without its rho; rho = 1, costs in the thousands) lets the costs
+# decide, softened by the tempering to n_act samples, as CMA-ES's selection does. It
+# differs from "sigma2 0.002 ... push hidden" in use_rho alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -349,5 +361,10 @@ variants:
   VIP-I sigma2 0.002 P_z 10 one policy a batch N 3000 push hidden torque x1.25:
     projection: I
     hyper: {init_action_var: 0.002, N: 3000, P_z: 10.0}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
+  VIP-I sigma2 0.002 no rho one policy a batch N 3000 push hidden torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000, use_rho: false}
     plant: {options: {torque_scale: 1.25}}
     sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
