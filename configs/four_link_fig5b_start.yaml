@@ -160,15 +160,15 @@
 # every sample's context is 0, so the cost model's baseline V is one constant, which the
 # tempering's normalisation removes; its rho is the one part of it that acts, setting how
 # much the last weights count against the costs in log v_i - C_i / rho (line 6) before
-# lines 7-10 temper the whole. rho is the cost model's standard deviation (Section 4.3),
-# so over the window C_i / rho has a standard deviation of about 1-17, while log v_i (the
-# sharp N(w | 0.5, 0.002 I) of line 2, then q's own density) has one of 5-160: on this
-# line the target favours the samples q already likes over the cheap ones (a local probe,
-# its first 1,500 episodes: the 10 heaviest samples with rho and with rho = 1 share 0-4,
-# and log v_i and -C_i hardly correlate, -0.3 to 0.2). use_rho: false (the
-# paper's Algorithm 1 without its rho; rho = 1, costs in the thousands) lets the costs
-# decide, softened by the tempering to n_act samples, as CMA-ES's selection does. It
-# differs from "sigma2 0.002 ... push hidden" in use_rho alone.
+# lines 7-10 temper the whole. rho is the cost model's standard deviation (Section 4.3).
+# In a local probe of "sigma2 0.002 ... push hidden" (its first 1,500 episodes) C_i / rho
+# had a standard deviation of about 1-17 over the window, and log v_i (the sharp
+# N(w | 0.5, 0.002 I) of line 2, then q's own density) one of 5-160: there the target
+# favours the samples q already likes over the cheap ones (the 10 heaviest samples with
+# rho and with rho = 1 share 0-4, and log v_i and -C_i hardly correlate, -0.3 to 0.2).
+# use_rho: false (the paper's Algorithm 1 without its rho; rho = 1, costs of 1e4 and
+# more) lets the costs decide, softened by the tempering to n_act samples, as CMA-ES's
+# selection does. It differs from "sigma2 0.002 ... push hidden" in use_rho alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start

@@ -92,7 +92,7 @@ def robot_section(ctx: Context) -> str:
         return ""
     counts = exact_counts(ctx, "5b-start")
     by_variant = exp.by_variant()
-    rows, ours, pairs, vip_counts, lines, hidden = [], [], [], [], [], []
+    rows, ours, pairs, vip_counts, lines, hidden, settings = [], [], [], [], [], [], []
     for variant, points in by_variant.items():
         scale = torque_scale(points[0])
         cost = line(variant, points, "cost")
@@ -121,7 +121,11 @@ def robot_section(ctx: Context) -> str:
             pairs.append((f"x{scale} against ours", cost, twin_cost))
         is_hidden = context_hidden(points[0].params)
         if is_hidden:
-            hidden += _hidden_pairs(variant, points[0], cost, by_variant, scale)
+            against_other, against_setting = _hidden_pairs(
+                variant, points[0], cost, by_variant, scale
+            )
+            hidden += against_other
+            settings += against_setting
         if own and own[0]["of"] != N_DIRECTIONS:
             continue  # a line of fewer directions: the table's, not the summary's
         lines.append(cost)
@@ -172,6 +176,9 @@ def robot_section(ctx: Context) -> str:
          "pushes, the same pushes on both robots"),
         (hidden, "push hidden", "the other line", "; the same robot and evaluation pushes on "
          "both sides, and against the shown line the same training draws"),
+        (settings, "the first line", "the second line", "; both lines have the push hidden "
+         "and differ in the one setting the row names, the first line's value first; the "
+         "same robot, evaluation pushes and training draws on both sides"),
     )  # fmt: skip
     for found, first, second, note in tests:
         if found:
@@ -181,12 +188,15 @@ def robot_section(ctx: Context) -> str:
     return text
 
 
-def _hidden_pairs(variant: str, point, cost, by_variant: dict, scale: str) -> list:
+def _hidden_pairs(variant: str, point, cost, by_variant: dict, scale: str) -> tuple:
     """A line with the push hidden against the same line with it shown, and against each
-    one-plan CMA-ES line with the same plant options and no ramp (where they have trials)."""
-    out = []
+    one-plan CMA-ES line with the same plant options and no ramp (where they have trials);
+    and, apart, against each line with the push hidden that differs from it in one learner
+    setting (both sides hidden, so the other table's "push hidden" side would mislead)."""
+    out, out_setting = [], []
     shown = variant.replace(HIDDEN, "", 1)
     others = [("hidden against shown", shown)] if shown != variant else []
+    setting_others = []
     plant = _plant_params(point.params)
     for other, points in by_variant.items():
         params = points[0].params
@@ -201,15 +211,16 @@ def _hidden_pairs(variant: str, point, cost, by_variant: dict, scale: str) -> li
         if key in vip.learner_parameters(point.learner) and context_hidden(points[0].params):
             mine, theirs = point.params.get(key), points[0].params.get(key)
             if _unset(theirs) and not _unset(mine):  # an option set against its default
-                others.append((f"{key} {mine} against unset", other))
+                setting_others.append((f"{key} {mine} against unset", other))
             elif not _unset(mine) and not _unset(theirs) and _larger(mine, theirs):
-                others.append((f"{key} {mine} against {theirs}", other))
-    for name, other in others:
-        points = by_variant.get(other)
-        other_cost = None if points is None else line(other, points, "cost")
-        if other_cost is not None:
-            out.append((f"{name} (x{scale})", cost, other_cost))
-    return out
+                setting_others.append((f"{key} {mine} against {theirs}", other))
+    for found, named in ((out, others), (out_setting, setting_others)):
+        for name, other in named:
+            points = by_variant.get(other)
+            other_cost = None if points is None else line(other, points, "cost")
+            if other_cost is not None:
+                found.append((f"{name} (x{scale})", cost, other_cost))
+    return out, out_setting
 
 
 # logged params that name or run a point rather than set what it learns

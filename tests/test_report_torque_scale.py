@@ -180,6 +180,14 @@ def test_two_hidden_lines_that_differ_in_one_hyperparameter_stand_side_by_side(
     text, pair = paired(tmp_path, monkeypatch, extra, "init_action_var 0.005 against 0.002")
     assert f"`{wide}` 7.2e+03 (2)" in pair and f"`{narrow}` 8.5e+03 (2)" in pair
     assert "against 0.001" not in text and "0.002 against" not in text
+    # both sides have the push hidden: a table of its own, not the "push hidden" side's
+    table = text.split("the first line against the second line, how sure", 1)[1]
+    assert "| comparison | the first line | the second line |" in table
+    assert "init_action_var 0.005 against 0.002 (x1.25)" in table.split("\n\n")[1]
+    assert (
+        "init_action_var 0.005 against 0.002"
+        not in text.split("push hidden against", 1)[1].split("the first line against", 1)[0]
+    )
 
 
 def test_a_hidden_line_that_sets_an_option_stands_beside_the_one_that_leaves_it_unset(
