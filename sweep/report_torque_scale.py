@@ -193,7 +193,6 @@ def _hidden_pairs(variant: str, point, cost, by_variant: dict, scale: str) -> tu
     one-plan CMA-ES line with the same plant options and no ramp (where they have trials);
     and, apart, against each line with the push hidden that differs from it in one learner
     setting (both sides hidden, so the other table's "push hidden" side would mislead)."""
-    out, out_setting = [], []
     shown = variant.replace(HIDDEN, "", 1)
     others = [("hidden against shown", shown)] if shown != variant else []
     setting_others = []
@@ -214,13 +213,22 @@ def _hidden_pairs(variant: str, point, cost, by_variant: dict, scale: str) -> tu
                 setting_others.append((f"{key} {mine} against unset", other))
             elif not _unset(mine) and not _unset(theirs) and _larger(mine, theirs):
                 setting_others.append((f"{key} {mine} against {theirs}", other))
-    for found, named in ((out, others), (out_setting, setting_others)):
-        for name, other in named:
-            points = by_variant.get(other)
-            other_cost = None if points is None else line(other, points, "cost")
-            if other_cost is not None:
-                found.append((f"{name} (x{scale})", cost, other_cost))
-    return out, out_setting
+    return (
+        _with_costs(others, cost, by_variant, scale),
+        _with_costs(setting_others, cost, by_variant, scale),
+    )
+
+
+def _with_costs(named: list, cost, by_variant: dict, scale: str) -> list:
+    """``(name, other line)`` pairs as how-sure pairs ``(name (x scale), cost, its cost)``,
+    leaving out other lines without finished trials."""
+    out = []
+    for name, other in named:
+        points = by_variant.get(other)
+        other_cost = None if points is None else line(other, points, "cost")
+        if other_cost is not None:
+            out.append((f"{name} (x{scale})", cost, other_cost))
+    return out
 
 
 # logged params that name or run a point rather than set what it learns
