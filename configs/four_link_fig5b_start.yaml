@@ -169,6 +169,12 @@
 # use_rho: false (the paper's Algorithm 1 without its rho; rho = 1, costs of 1e4 and
 # more) lets the costs decide, softened by the tempering to n_act samples, as CMA-ES's
 # selection does. It differs from "sigma2 0.002 ... push hidden" in use_rho alone.
+# "no rho ... N 3000 torque x1.25" (ours, the same diagnostic with the push shown): with the
+# push shown the baseline V(s0) varies with the context and no longer drops out, so
+# line 6's (C_i - V(s0_i)) / rho weighs each sample's cost against what its push is
+# expected to cost; rho = 1 lets those differences (1e3 and more) decide before the
+# tempering. It differs from "sigma2 0.002 one policy a batch N 3000 torque x1.25" in
+# use_rho alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -369,3 +375,8 @@ variants:
     hyper: {init_action_var: 0.002, N: 3000, use_rho: false}
     plant: {options: {torque_scale: 1.25}}
     sweep: {budget.situations_per_batch: [1], budget.hide_context: [true]}
+  VIP-I sigma2 0.002 no rho one policy a batch N 3000 torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000, use_rho: false}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1]}
