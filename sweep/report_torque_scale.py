@@ -25,11 +25,14 @@ Decisions:
   and no ramp (the same evaluation pushes; CMA-ES draws 30 pushes a batch, as on our
   robot): does VIP use the push, and does VIP learning one plan match the peer that learns
   one plan? It has no line on our robot.
-- Two lines with the push hidden whose logged params differ in one learner hyperparameter
-  alone (as "sigma2 0.005 ... push hidden" and "sigma2 0.002 ... push hidden" differ in
-  ``init_action_var``, VIP-diag's fixed exploration) are set side by side, the larger value
-  first, or the line that sets an option beside the one that leaves it unset (as "C_0
-  bounded" sets ``c0_growth_max``): what that setting changes in VIP's one plan
+- A VIP line with the push shown is set beside each such one-plan CMA-ES line too, in a
+  table of its own: does VIP's ``pi(w | s0)`` beat one plan for all pushes on that robot?
+- Two lines with the push hidden (or two with it shown, the row saying "push shown") whose
+  logged params differ in one learner hyperparameter alone (as "sigma2 0.005 ... push
+  hidden" and "sigma2 0.002 ... push hidden" differ in ``init_action_var``, VIP-diag's
+  fixed exploration) are set side by side, the larger value first (``True`` before
+  ``False``), or the line that sets an option beside the one that leaves it unset (as "C_0
+  bounded" sets ``c0_growth_max``): what that setting changes in what VIP learns
   (:func:`single_difference`).
 - The summary row "5b (robot)" applies the issue's check (>= 90 % of the 16 counted) to the
   VIP lines on the other robot with the push shown; a line with the push hidden is listed
@@ -92,7 +95,8 @@ def robot_section(ctx: Context) -> str:
         return ""
     counts = exact_counts(ctx, "5b-start")
     by_variant = exp.by_variant()
-    rows, ours, pairs, vip_counts, lines, hidden, settings = [], [], [], [], [], [], []
+    rows, ours, pairs, vip_counts, lines = [], [], [], [], []
+    hidden, shown, settings = [], [], []
     for variant, points in by_variant.items():
         scale = torque_scale(points[0])
         cost = line(variant, points, "cost")
@@ -120,11 +124,9 @@ def robot_section(ctx: Context) -> str:
         if twin_cost is not None:
             pairs.append((f"x{scale} against ours", cost, twin_cost))
         is_hidden = context_hidden(points[0].params)
-        if is_hidden:
-            against_other, against_setting = _hidden_pairs(
-                variant, points[0], cost, by_variant, scale
-            )
-            hidden += against_other
+        if points[0].learner not in ONE_PLAN_LEARNERS:
+            against_other, against_setting = _pairs(variant, points[0], cost, by_variant, scale)
+            (hidden if is_hidden else shown).extend(against_other)
             settings += against_setting
         if own and own[0]["of"] != N_DIRECTIONS:
             continue  # a line of fewer directions: the table's, not the summary's
@@ -176,9 +178,12 @@ def robot_section(ctx: Context) -> str:
          "pushes, the same pushes on both robots"),
         (hidden, "push hidden", "the other line", "; the same robot and evaluation pushes on "
          "both sides, and against the shown line the same training draws"),
+        (shown, "VIP, push shown", "one-plan CMA-ES", "; the same robot and evaluation "
+         "pushes on both sides; VIP learns pi(w | s0), CMA-ES one plan for all pushes"),
         (settings, "the first line", "the second line", "; both lines have the push hidden "
-         "and differ in the one setting the row names, the first line's value first; the "
-         "same robot, evaluation pushes and training draws on both sides"),
+         '(or, where the row says "push shown", both shown) and differ in the one setting '
+         "the row names, the first line's value first; the same robot, evaluation pushes "
+         "and training draws on both sides"),
     )  # fmt: skip
     for found, first, second, note in tests:
         if found:
@@ -188,15 +193,20 @@ def robot_section(ctx: Context) -> str:
     return text
 
 
-def _hidden_pairs(variant: str, point, cost, by_variant: dict, scale: str) -> tuple:
-    """A line with the push hidden against the same line with it shown, and against each
-    one-plan CMA-ES line with the same plant options and no ramp (where they have trials);
-    and, apart, against each line with the push hidden that differs from it in one learner
-    setting (both sides hidden, so the other table's "push hidden" side would mislead)."""
+def _pairs(variant: str, point, cost, by_variant: dict, scale: str) -> tuple:
+    """A VIP line's how-sure pairs on its robot: ``(against other lines, against a setting)``.
+
+    The first: with the push hidden, against the same line with it shown; and against each
+    one-plan CMA-ES line with the same plant options and no ramp (where they have trials).
+    The second, apart: against each line with the push hidden, or shown, as this one's, that
+    differs from it in one learner setting (both sides hidden, or both shown, so the first
+    table's "push hidden" side would mislead)."""
+    is_hidden = context_hidden(point.params)
     shown = variant.replace(HIDDEN, "", 1)
-    others = [("hidden against shown", shown)] if shown != variant else []
+    others = [("hidden against shown", shown)] if is_hidden and shown != variant else []
     setting_others = []
     plant = _plant_params(point.params)
+    versus = "VIP one plan" if is_hidden else "contextual VIP"  # no "|": a table cell
     for other, points in by_variant.items():
         params = points[0].params
         if (
@@ -204,15 +214,16 @@ def _hidden_pairs(variant: str, point, cost, by_variant: dict, scale: str) -> tu
             and _plant_params(params) == plant
             and params.get("ramp_from") is None
         ):
-            others.append(("VIP one plan against CMA-ES one plan", other))
+            others.append((f"{versus} against CMA-ES one plan", other))
+    suffix = "" if is_hidden else ", push shown"
     for other, points in by_variant.items():
         key = single_difference(point.params, points[0].params)
-        if key in vip.learner_parameters(point.learner) and context_hidden(points[0].params):
+        if key in vip.learner_parameters(point.learner):  # so both hidden or both shown
             mine, theirs = point.params.get(key), points[0].params.get(key)
             if _unset(theirs) and not _unset(mine):  # an option set against its default
-                setting_others.append((f"{key} {mine} against unset", other))
+                setting_others.append((f"{key} {mine} against unset{suffix}", other))
             elif not _unset(mine) and not _unset(theirs) and _larger(mine, theirs):
-                setting_others.append((f"{key} {mine} against {theirs}", other))
+                setting_others.append((f"{key} {mine} against {theirs}{suffix}", other))
     return (
         _with_costs(others, cost, by_variant, scale),
         _with_costs(setting_others, cost, by_variant, scale),

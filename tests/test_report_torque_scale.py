@@ -205,3 +205,28 @@ def test_a_hidden_line_that_sets_an_option_stands_beside_the_one_that_leaves_it_
     text, pair = paired(tmp_path, monkeypatch, extra, "c0_growth_max 1.0 against unset")
     assert f"`{bounded}` 7.2e+03 (2)" in pair and f"`{plain}` 8.5e+03 (2)" in pair
     assert "against 1.0" not in text and "None" not in text
+
+
+def test_shown_lines_stand_beside_one_plan_cma_es_and_beside_each_other(tmp_path, monkeypatch):
+    """With the push shown: VIP's pi(w | s0) beside one-plan CMA-ES on its robot, in a table
+    of its own (CMA-ES not beside itself); two shown lines that differ in ``use_rho`` alone
+    side by side, ``True`` first, the row saying "push shown"."""
+    base = {"plant.torque_scale": "1.25", "N": "3000"}
+    with_rho = VIP + " 3000" + STRONG
+    no_rho = VIP + " 3000 no rho" + STRONG
+    extra = [
+        point(with_rho, "vip-i", {**base, "use_rho": "True"}, [0.3, 0.4], [8000, 9000]),
+        point(no_rho, "vip-i", {**base, "use_rho": "False"}, [0.6, 0.7], [7000, 7400]),
+    ]
+    text, pair = paired(tmp_path, monkeypatch, extra, "use_rho True against False, push shown")
+    assert f"`{with_rho}` 8.5e+03 (2)" in pair and f"`{no_rho}` 7.2e+03 (2)" in pair
+    assert "False against True" not in text
+    table = text.split("VIP, push shown against one-plan CMA-ES, how sure", 1)[1]
+    rows = table.split("\n\n")[1]
+    assert f"contextual VIP against CMA-ES one plan (x1.25) | `{VIP + STRONG}`" in rows
+    assert {r.count("|") for r in rows.splitlines()} == {8}  # no "|" inside a cell
+    assert f"`{no_rho}` 7.2e+03 (2) | `{CMA + STRONG}` 9.25e+03 (2)" in rows
+    assert f"`{ONE + STRONG}`" not in rows  # one direction: other plant options
+    assert f"| `{CMA + STRONG}` 9.25e+03 (2) | `{CMA + STRONG}`" not in text
+    settings = text.split("the first line against the second line, how sure", 1)[1]
+    assert "use_rho True against False, push shown (x1.25)" in settings.split("\n\n")[1]
