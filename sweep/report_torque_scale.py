@@ -124,7 +124,7 @@ def robot_section(ctx: Context) -> str:
         if twin_cost is not None:
             pairs.append((f"x{scale} against ours", cost, twin_cost))
         is_hidden = context_hidden(points[0].params)
-        if points[0].learner not in ONE_PLAN_LEARNERS:
+        if variant.startswith(VIP):  # the pairs' names say VIP
             against_other, against_setting = _pairs(variant, points[0], cost, by_variant, scale)
             (hidden if is_hidden else shown).extend(against_other)
             settings += against_setting
