@@ -175,6 +175,12 @@
 # expected to cost; rho = 1 lets those differences (1e3 and more) decide before the
 # tempering. It differs from "sigma2 0.002 one policy a batch N 3000 torque x1.25" in
 # use_rho alone.
+# "no rho spread cap ... N 3000 torque x1.25" (ours): on the no-rho line above the policy's
+# spread spiked in every trial (largest sd 5.9e3, 6.5e3, 1.3e8; the box's is 0.29). Eq. 4's
+# KL sees q only at the samples, so a Sigma wider than them costs almost nothing; such a
+# policy samples the box's edges. policy_var_max = 1/12, the box's own variance, caps the
+# eigenvalues of pi(w | s0)'s covariance (the projection is untouched). It differs from
+# "no rho ... N 3000 torque x1.25" in policy_var_max alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).
 name: fig5b-four-link-start
@@ -378,5 +384,10 @@ variants:
   VIP-I sigma2 0.002 no rho one policy a batch N 3000 torque x1.25:
     projection: I
     hyper: {init_action_var: 0.002, N: 3000, use_rho: false}
+    plant: {options: {torque_scale: 1.25}}
+    sweep: {budget.situations_per_batch: [1]}
+  VIP-I sigma2 0.002 no rho spread cap one policy a batch N 3000 torque x1.25:
+    projection: I
+    hyper: {init_action_var: 0.002, N: 3000, use_rho: false, policy_var_max: 0.08333333333333333}
     plant: {options: {torque_scale: 1.25}}
     sweep: {budget.situations_per_batch: [1]}

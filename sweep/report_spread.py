@@ -105,7 +105,7 @@ def c0_sigma2(params: dict) -> float | None:
 
 def spread_floor(params: dict) -> float | None:
     """The spread below which a VIP line's policy may not shrink: the root of its logged
-    ``policy_var_min`` (:func:`vip.gaussian.floor_eigenvalues`); None where unset."""
+    ``policy_var_min`` (:func:`vip.gaussian.clip_eigenvalues`); None where unset."""
     var_min = _one_number(params.get("policy_var_min", "None"))
     return None if var_min is None else var_min**0.5
 

@@ -1,5 +1,5 @@
 """``policy_var_min`` (ours): a floor on the eigenvalues of the sampled policy's covariance.
-See the decision in :mod:`vip.vip_learner` and :func:`vip.gaussian.floor_eigenvalues`."""
+See the decision in :mod:`vip.vip_learner` and :func:`vip.gaussian.clip_eigenvalues`."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 import vip
 from sweep.schema import full_hyper
 from vip.experiment import policy_spread
-from vip.gaussian import floor_eigenvalues
+from vip.gaussian import clip_eigenvalues
 
 D_W = 6
 
@@ -19,18 +19,18 @@ def test_floor_raises_only_the_low_eigenvalues_and_keeps_their_directions():
     V, _ = np.linalg.qr(rng.normal(size=(4, 4)))
     lam = np.array([1e-12, 1e-6, 0.01, 0.5])
     cov = V @ np.diag(lam) @ V.T
-    floored = floor_eigenvalues(cov, 1e-4)
+    floored = clip_eigenvalues(cov, 1e-4)
     got, V_got = np.linalg.eigh(floored)
     np.testing.assert_allclose(got, [1e-4, 1e-4, 0.01, 0.5], rtol=1e-9)
     np.testing.assert_allclose(np.abs(V_got[:, 2:]), np.abs(V[:, 2:]), atol=1e-9)
     np.testing.assert_array_equal(floored, floored.T)
     wide = V @ np.diag([0.2, 0.3, 0.4, 0.5]) @ V.T
-    assert floor_eigenvalues(wide, 1e-4) is wide  # nothing below: unchanged, bit for bit
+    assert clip_eigenvalues(wide, 1e-4) is wide  # nothing below: unchanged, bit for bit
 
 
 def test_floor_on_a_stack_touches_only_the_covariances_below_it():
     narrow, wide = np.eye(3) * 1e-9, np.diag([0.1, 0.2, 0.3])
-    stack = floor_eigenvalues(np.stack([wide, narrow, wide]), 1e-4)
+    stack = clip_eigenvalues(np.stack([wide, narrow, wide]), 1e-4)
     np.testing.assert_array_equal(stack[0], wide)
     np.testing.assert_array_equal(stack[2], wide)
     np.testing.assert_allclose(stack[1], np.eye(3) * 1e-4, rtol=1e-12, atol=1e-18)

@@ -77,18 +77,38 @@ def condition(
     return mean, 0.5 * (cov + cov.T)
 
 
-def floor_eigenvalues(cov: np.ndarray, var_min: float) -> np.ndarray:
+def log_gaussian_kernel(X: np.ndarray, mean: np.ndarray, var: np.ndarray) -> np.ndarray:
+    """``log N(x_i | mean, diag(var))``; an infinite variance makes a dimension flat."""
+    precision = np.where(np.isinf(var), 0.0, 1.0 / var)
+    log_det = np.sum(np.log(var[np.isfinite(var)]))
+    d = np.isfinite(var).sum()
+    return -0.5 * (((X - mean) ** 2) @ precision + log_det + d * LOG_2PI)
+
+
+def log_gaussian_density(X, mu, Sigma) -> np.ndarray:
+    """``log N(x_i | mu, Sigma)`` up to a constant."""
+    L = np.linalg.cholesky(Sigma)
+    Z = np.linalg.solve(L, (X - mu).T)
+    return -0.5 * np.sum(Z * Z, axis=0)
+
+
+def clip_eigenvalues(
+    cov: np.ndarray, var_min: float | None = None, var_max: float | None = None
+) -> np.ndarray:
     """``cov`` (``(d, d)`` or a stack ``(n, d, d)``) with every eigenvalue below ``var_min``
-    raised to it; the eigenvectors, and the eigenvalues already above, are kept, so a
-    covariance wider than the floor in every direction comes back unchanged (bitwise)."""
+    raised to it and every one above ``var_max`` lowered to it (None: no bound on that
+    side); the eigenvectors, and the eigenvalues inside the bounds, are kept, so a
+    covariance inside them in every direction comes back unchanged (bitwise)."""
     lam, V = np.linalg.eigh(cov)
-    low = lam < var_min
-    if not low.any():
+    lo = -np.inf if var_min is None else var_min
+    hi = np.inf if var_max is None else var_max
+    out = (lam < lo) | (lam > hi)
+    if not out.any():
         return cov
-    raised = V @ (np.maximum(lam, var_min)[..., :, None] * np.swapaxes(V, -1, -2))
-    raised = 0.5 * (raised + np.swapaxes(raised, -1, -2))
-    keep = ~low.any(axis=-1)
-    return np.where(keep[..., None, None], cov, raised)
+    clipped = V @ (np.clip(lam, lo, hi)[..., :, None] * np.swapaxes(V, -1, -2))
+    clipped = 0.5 * (clipped + np.swapaxes(clipped, -1, -2))
+    keep = ~out.any(axis=-1)
+    return np.where(keep[..., None, None], cov, clipped)
 
 
 def sample_gaussian(

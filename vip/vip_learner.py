@@ -51,13 +51,18 @@ Decisions where the paper is silent (each is a constructor argument):
   39-dimensional window with a flat cost (``tests/test_c0_growth.py``'s) the ``c_j`` widened
   ``C_0`` instead (spread 0.109 against 0.090 unbounded; both bounded: 0.064). One number
   for both, so that a line with it differs from its twin in one hyperparameter.
-- ``policy_var_min`` (ours, not the paper's; None: no floor, the paper's): the smallest
-  eigenvalue of the policy's covariance ``pi(w | s0)`` that is sampled and returned; the
-  projection and its history are untouched. On the 4-link robot VIP's spread rose to 0.39
-  and then collapsed to 1e-8 within a trial (the policy ``Sigma`` shrinks onto the best
-  samples of a peaked ``p~``), after which it can only follow its samples; CMA-ES ended at
-  about 0.006. A floor, as pycma's ``minstd``, asks whether that collapse is what holds VIP
-  back (:func:`vip.gaussian.floor_eigenvalues`).
+- ``policy_var_min``, ``policy_var_max`` (ours, not the paper's; None: no bound, the
+  paper's): the smallest and largest eigenvalue of the policy's covariance ``pi(w | s0)``
+  that is sampled and returned; the projection and its history are untouched
+  (:func:`vip.gaussian.clip_eigenvalues`). The floor: on the 4-link robot VIP's spread rose
+  to 0.39 and then collapsed to 1e-8 within a trial (the policy ``Sigma`` shrinks onto the
+  best samples of a peaked ``p~``), after which it can only follow its samples; CMA-ES ended
+  at about 0.006. A floor, as pycma's ``minstd``, asks whether that collapse holds VIP back.
+  The cap: on the x1.25 robot the spread spiked in every trial (largest sd 5.9e3 to 1.3e8,
+  the box's is 0.29): Eq. 4 sees ``q`` only at the samples, so a ``Sigma`` wider than them
+  (``C_0``'s ``k`` at 600-3000 in policies recomputed from checkpoints) costs almost
+  nothing, and such a policy samples the box's edges. ``policy_var_max = 1/12``, the box's
+  own variance, asks whether those spikes hold VIP back.
 - The meta-parameters start at ``alpha = 1``, ``k = 1``, ``c_j = c_init`` and are carried
   over from one iteration ``l`` to the next. ``warm_start``: where the optimiser starts
   the ``v_i`` of iteration ``l``: ``"target"`` (default) at the tempered ``p_R`` of that
@@ -104,9 +109,10 @@ from vip import params as hp
 from vip.base import UNIFORM_VAR, HistoryLearner
 from vip.batch_policy import vip_policies
 from vip.gaussian import (
-    LOG_2PI,
+    clip_eigenvalues,
     condition,
-    floor_eigenvalues,
+    log_gaussian_density,
+    log_gaussian_kernel,
     positive_definite,
     weighted_moments,
 )
@@ -123,21 +129,6 @@ def standardise(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     scale = s.std(axis=0)
     scale = np.where(scale > 1e-12 * (1.0 + np.abs(centre)), scale, 1.0)
     return centre, scale
-
-
-def log_gaussian_kernel(X: np.ndarray, mean: np.ndarray, var: np.ndarray) -> np.ndarray:
-    """``log N(x_i | mean, diag(var))``; an infinite variance makes a dimension flat."""
-    precision = np.where(np.isinf(var), 0.0, 1.0 / var)
-    log_det = np.sum(np.log(var[np.isfinite(var)]))
-    d = np.isfinite(var).sum()
-    return -0.5 * (((X - mean) ** 2) @ precision + log_det + d * LOG_2PI)
-
-
-def log_gaussian_density(X, mu, Sigma) -> np.ndarray:
-    """``log N(x_i | mu, Sigma)`` up to a constant."""
-    L = np.linalg.cholesky(Sigma)
-    Z = np.linalg.solve(L, (X - mu).T)
-    return -0.5 * np.sum(Z * Z, axis=0)
 
 
 def vip_policy(
@@ -325,6 +316,11 @@ class VIP(HistoryLearner):
             "smallest eigenvalue of pi(w | s0)'s covariance (ours; None: no floor)",
             added_later=True,
         ),
+        "policy_var_max": hp.Real(
+            None,
+            "largest eigenvalue of pi(w | s0)'s covariance (ours; None: no cap)",
+            added_later=True,
+        ),
         "prior_state_var": hp.Real(1e-6, "mean prior S_0 on the state"),
         "prior_action_var": hp.Real(1e6, "mean prior S_0 on the action"),
         "c_init": hp.Real(0.1, "start of the C_0 coefficients c_j", only_if=("projection", "I")),
@@ -362,12 +358,14 @@ class VIP(HistoryLearner):
         self.last_policy: PolicyResult | None = None
 
     def _options(self) -> dict:
-        shell = ("N", "mean0", "policy_var_min")  # not Algorithm 1's: applied here
+        shell = ("N", "mean0", "policy_var_min", "policy_var_max")  # not Algorithm 1's
         return {name: self._hp[name] for name in self.parameters if name not in shell}
 
-    def _floored(self, cov: np.ndarray) -> np.ndarray:
-        var_min = self._hp["policy_var_min"]
-        return cov if var_min is None else floor_eigenvalues(cov, var_min)
+    def _bounded(self, cov: np.ndarray) -> np.ndarray:
+        var_min, var_max = self._hp["policy_var_min"], self._hp["policy_var_max"]
+        if var_min is None and var_max is None:
+            return cov
+        return clip_eigenvalues(cov, var_min, var_max)
 
     def _start_var(self) -> np.ndarray:
         """VIP starts where it is told with its own action spread, ``sigma2_action`` or else
@@ -382,7 +380,7 @@ class VIP(HistoryLearner):
         centre, scale = standardise(s)
         result = vip_policy((s - centre) / scale, w, C, (s0 - centre) / scale, **self._options())
         self.last_policy = result
-        return result.mean, self._floored(result.cov)
+        return result.mean, self._bounded(result.cov)
 
     def _policies(self, S0, s, w, C) -> tuple[np.ndarray, np.ndarray]:
         """All situations of ``S0`` in one batched problem (:mod:`vip.batch_policy`).
@@ -394,6 +392,6 @@ class VIP(HistoryLearner):
         centre, scale = standardise(s)
         results = vip_policies((s - centre) / scale, w, C, (S0 - centre) / scale, **self._options())
         self.last_policy = results[-1]
-        return np.array([r.mean for r in results]), self._floored(
+        return np.array([r.mean for r in results]), self._bounded(
             np.array([r.cov for r in results])
         )
