@@ -17,7 +17,8 @@ Decisions:
   over one or two would hide how much a single run swings.
 - The y-axis is logarithmic (the spreads span several decades). A dotted line marks each
   VIP line's sqrt of its ``C_0``'s sigma_i^2 (:func:`c0_sigma2`), a dashed one the floor of
-  a line that sets ``policy_var_min`` (:func:`spread_floor`).
+  a line that sets ``policy_var_min`` (:func:`spread_floor`), a dash-dotted one the cap of a
+  line that sets ``policy_var_max`` (:func:`spread_cap`).
 """
 
 from __future__ import annotations
@@ -76,7 +77,7 @@ def spread_section(ctx: Context) -> str:
         "own. VIP-diag fixes only the factors sigma_i^2 of `C_0` (the dotted lines); its "
         "`Sigma` follows the optimised v_i, alpha, k and c_j of Section 4.2, and through the "
         "earlier policies' Sigma_j it can grow."
-        + _floor_sentence(lines)
+        + _bound_sentence(lines)
         + " CMA-ES's is its step size times its covariance. Per trial (trial index: at the "
         "start -> [least, largest] -> at the "
         "end); trials recorded before 2026-12-24 have no such metric.\n\n"
@@ -85,12 +86,17 @@ def spread_section(ctx: Context) -> str:
     )
 
 
-def _floor_sentence(lines: dict) -> str:
+def _bound_sentence(lines: dict) -> str:
     floored = [f"`{v}`" for v, (_, _, params) in lines.items() if spread_floor(params)]
-    if not floored:
-        return ""
-    return (f" Once fitted, the policy of {', '.join(floored)} may not shrink below the root "
-            "of its `policy_var_min` (ours; the dashed line).")  # fmt: skip
+    capped = [f"`{v}`" for v, (_, _, params) in lines.items() if spread_cap(params)]
+    text = ""
+    if floored:
+        text += (f" Once fitted, the policy of {', '.join(floored)} may not shrink below the "
+                 "root of its `policy_var_min` (ours; the dashed line).")  # fmt: skip
+    if capped:
+        text += (f" The policy of {', '.join(capped)} may not grow above the root of its "
+                 "`policy_var_max` in any direction (ours; the dash-dotted line).")  # fmt: skip
+    return text
 
 
 def c0_sigma2(params: dict) -> float | None:
@@ -108,6 +114,13 @@ def spread_floor(params: dict) -> float | None:
     ``policy_var_min`` (:func:`vip.gaussian.clip_eigenvalues`); None where unset."""
     var_min = _one_number(params.get("policy_var_min", "None"))
     return None if var_min is None else var_min**0.5
+
+
+def spread_cap(params: dict) -> float | None:
+    """The root of a VIP line's logged ``policy_var_max``, its largest eigenvalue: no
+    ``policy_sd`` (a root mean of the eigenvalues) can rise above it; None where unset."""
+    var_max = _one_number(params.get("policy_var_max", "None"))
+    return None if var_max is None else var_max**0.5
 
 
 def _one_number(value) -> float | None:
@@ -133,11 +146,15 @@ def _figure(lines: dict):
         floor = spread_floor(params)
         if floor is not None:
             ax.axhline(floor, color=colour, ls="--", lw=0.9)
+        cap = spread_cap(params)
+        if cap is not None:
+            ax.axhline(cap, color=colour, ls="-.", lw=0.9)
     ax.set_yscale("log")
     ax.set(xlabel="episodes", ylabel="policy_sd (root mean variance of Sigma)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False)
     ax.set_title("Figure 5b-start: the policy's spread (dotted: VIP's sqrt(sigma_i^2) of C_0; "
-                 "dashed: its floor, sqrt(policy_var_min))", fontsize=9)  # fmt: skip
+                 "dashed: its floor, sqrt(policy_var_min); dash-dotted: its cap, "
+                 "sqrt(policy_var_max))", fontsize=9)  # fmt: skip
     fig.tight_layout()
     return fig

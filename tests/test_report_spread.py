@@ -82,3 +82,20 @@ def test_a_floored_line_is_drawn_with_its_floor(tmp_path):
         {"VIP floored": ([(0, np.zeros(3), np.ones(3))], 1, exp.points[0].params)}
     ).axes[0].lines if line.get_linestyle() == "--"]  # fmt: skip
     assert floor.get_ydata()[0] == 0.01  # the dashed line at sqrt(policy_var_min)
+
+
+def test_a_capped_line_is_drawn_with_its_cap(tmp_path):
+    assert report_spread.spread_cap({"policy_var_max": "0.25"}) == 0.5
+    assert report_spread.spread_cap({"policy_var_max": "None"}) is None
+    assert report_spread.spread_cap({"init_action_var": "0.002"}) is None  # before it existed
+    exp = Experiment("fig5b-four-link-start", "c", [
+        point("VIP capped", {"init_action_var": "0.002", "policy_var_max": "0.25"},
+              [[0.0447, 0.5, 0.1]]),
+    ])  # fmt: skip
+    text = report_spread.spread_section(Context(Reader(exp), tmp_path, ""))
+    assert "The policy of `VIP capped` may not grow above the root of its" in text
+    assert "may not shrink below" not in text  # no floor set
+    (cap,) = [line for line in report_spread._figure(
+        {"VIP capped": ([(0, np.zeros(3), np.ones(3))], 1, exp.points[0].params)}
+    ).axes[0].lines if line.get_linestyle() == "-."]  # fmt: skip
+    assert cap.get_ydata()[0] == 0.5  # the dash-dotted line at sqrt(policy_var_max)
