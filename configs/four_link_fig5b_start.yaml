@@ -176,10 +176,12 @@
 # tempering. It differs from "sigma2 0.002 one policy a batch N 3000 torque x1.25" in
 # use_rho alone.
 # "no rho spread cap ... N 3000 torque x1.25" (ours): on the no-rho line above the policy's
-# spread spiked in every trial (largest sd 5.9e3, 6.5e3, 1.3e8; the box's is 0.29). Eq. 4's
-# KL sees q only at the samples, so a Sigma wider than them costs almost nothing; such a
-# policy samples the box's edges. policy_var_max = 1/12, the box's own variance, caps the
-# eigenvalues of pi(w | s0)'s covariance (the projection is untouched). It differs from
+# spread spiked in every trial (largest sd 5.9e3, 6.5e3, 1.3e8; the box's is 0.29). Eq. 4
+# normalises q over the samples, so along directions they barely span a Sigma far wider
+# than them changes the KL little; such a policy samples the box's edges. Whether that
+# holds VIP back is a reading, not shown: policy_var_max = 1/12, the box's own variance,
+# caps the eigenvalues of the fitted pi(w | s0)'s covariance (the projection is
+# untouched) and asks it. It differs from
 # "no rho ... N 3000 torque x1.25" in policy_var_max alone.
 # On 2 cores: --set plant.actors=0, and --only C-REPS --only C-CMA-ES first (minutes a
 # trial) before VIP-I (about 95 CPU min a trial, checkpointed every 3000 episodes).

@@ -94,8 +94,9 @@ def _bound_sentence(lines: dict) -> str:
         text += (f" Once fitted, the policy of {', '.join(floored)} may not shrink below the "
                  "root of its `policy_var_min` (ours; the dashed line).")  # fmt: skip
     if capped:
-        text += (f" The policy of {', '.join(capped)} may not grow above the root of its "
-                 "`policy_var_max` in any direction (ours; the dash-dotted line).")  # fmt: skip
+        text += (f" Once fitted, the policy of {', '.join(capped)} may not grow above the "
+                 "root of its `policy_var_max` in any direction (ours; the dash-dotted "
+                 "line).")  # fmt: skip
     return text
 
 

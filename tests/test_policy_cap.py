@@ -20,7 +20,7 @@ def test_the_cap_lowers_only_the_high_eigenvalues_and_keeps_their_directions():
     cov = V @ np.diag([1e-6, 0.01, 3.0, 1e8]) @ V.T
     capped = clip_eigenvalues(cov, var_max=UNIFORM_VAR)
     got, V_got = np.linalg.eigh(capped)
-    np.testing.assert_allclose(got[:2], [1e-6, 0.01], atol=1e-8)  # 1e8 * eps
+    np.testing.assert_allclose(got[:2], [1e-6, 0.01], atol=1e-7)  # rounding of the 1e8
     np.testing.assert_allclose(got[2:], [UNIFORM_VAR] * 2, rtol=1e-9)
     np.testing.assert_allclose(np.abs(V_got[:, 1]), np.abs(V[:, 1]), atol=1e-6)
     np.testing.assert_array_equal(capped, capped.T)

@@ -93,7 +93,7 @@ def test_a_capped_line_is_drawn_with_its_cap(tmp_path):
               [[0.0447, 0.5, 0.1]]),
     ])  # fmt: skip
     text = report_spread.spread_section(Context(Reader(exp), tmp_path, ""))
-    assert "The policy of `VIP capped` may not grow above the root of its" in text
+    assert "the policy of `VIP capped` may not grow above the root of its" in text
     assert "may not shrink below" not in text  # no floor set
     (cap,) = [line for line in report_spread._figure(
         {"VIP capped": ([(0, np.zeros(3), np.ones(3))], 1, exp.points[0].params)}

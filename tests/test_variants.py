@@ -14,8 +14,9 @@ import plants
 import vip
 from sweep.trial import plant_given, run_trial, trial_seeds
 from vip import i_projection as ip
+from vip.gaussian import log_gaussian_kernel
 from vip.reward import clamp_log_target, gaussian_cost_model, log_target, temper
-from vip.vip_learner import log_gaussian_kernel, standardise, vip_policy
+from vip.vip_learner import standardise, vip_policy
 
 
 class WideBowl:
