@@ -58,11 +58,14 @@ Decisions where the paper is silent (each is a constructor argument):
   to 0.39 and then collapsed to 1e-8 within a trial (the policy ``Sigma`` shrinks onto the
   best samples of a peaked ``p~``), after which it can only follow its samples; CMA-ES ended
   at about 0.006. A floor, as pycma's ``minstd``, asks whether that collapse holds VIP back.
-  The cap: on the x1.25 robot the spread spiked in every trial (largest sd 5.9e3 to 1.3e8,
-  the box's is 0.29): Eq. 4 sees ``q`` only at the samples, so a ``Sigma`` wider than them
-  (``C_0``'s ``k`` at 600-3000 in policies recomputed from checkpoints) costs almost
-  nothing, and such a policy samples the box's edges. ``policy_var_max = 1/12``, the box's
-  own variance, asks whether those spikes hold VIP back.
+  The cap: on the x1.25 robot the spread of contextual VIP without ``rho`` spiked in every
+  trial (largest sd 5.9e3 to 1.3e8, the box's is 0.29): Eq. 4 normalises ``q`` over the
+  samples, so ``Sigma``'s determinant drops out, and along directions the samples barely
+  span a ``Sigma`` far wider than them (``C_0``'s ``k`` at 600-3000 in policies
+  recomputed from checkpoints) changes the KL little; such a policy samples the box's
+  edges. ``policy_var_max = 1/12``, the box's own variance, asks whether those spikes hold
+  VIP back (a reading, not shown). Both bound the fitted policy only: the start
+  (``mean0``, ``_start_var``) is the user's, and ``last_policy`` keeps the unbounded one.
 - The meta-parameters start at ``alpha = 1``, ``k = 1``, ``c_j = c_init`` and are carried
   over from one iteration ``l`` to the next. ``warm_start``: where the optimiser starts
   the ``v_i`` of iteration ``l``: ``"target"`` (default) at the tempered ``p_R`` of that
