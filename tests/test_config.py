@@ -218,6 +218,11 @@ BAD = [
     ({"learner__hyper__n_act": -3}, "learner.hyper.n_act", "n_act must be a positive number"),
     ({"learner__hyper__N": 3}, "learner.hyper.N", "must be >= n_act"),
     ({"learner__hyper__foo": 1}, "learner.hyper.foo", "no hyperparameter 'foo'"),
+    (
+        {"learner__hyper": {"policy_var_min": 0.5, "policy_var_max": 0.1}},
+        "learner.hyper.policy_var_min",
+        "policy_var_min must be <= policy_var_max, got 0.5 > 0.1",
+    ),  # fmt: skip
     ({"learner__hyper__learn_sigma": "yes"}, "learner.hyper.learn_sigma", "true or false"),
     ({"learner__hyper__P_z": "big"}, "learner.hyper.P_z", "must be a number"),
     ({"learner__hyper__N": 10.5}, "learner.hyper.N", "must be an integer"),

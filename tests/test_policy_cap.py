@@ -72,6 +72,12 @@ def test_the_learner_declares_it_and_stored_keys_stay():
     assert full_hyper("vip-i", {"policy_var_max": 0.5})["policy_var_max"] == 0.5
     with pytest.raises(vip.params.ParamError, match="policy_var_max"):
         vip.make_learner("vip-i", context_dim=1, param_dim=D_W, policy_var_max=-1.0)
+    with pytest.raises(vip.params.ParamError, match="policy_var_min must be <= policy_var_max"):
+        vip.make_learner("vip-i", context_dim=1, param_dim=D_W, policy_var_min=0.5,
+                         policy_var_max=0.1)  # fmt: skip
+    learner(policy_var_min=0.1, policy_var_max=0.1)  # equal bounds: a fixed spread, allowed
+    with pytest.raises(ValueError, match="var_min 0.5 is above var_max 0.1"):
+        clip_eigenvalues(np.eye(2), 0.5, 0.1)
 
 
 def test_a_learner_pickled_before_the_cap_existed_resumes_without_it():

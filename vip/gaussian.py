@@ -99,9 +99,11 @@ def clip_eigenvalues(
     raised to it and every one above ``var_max`` lowered to it (None: no bound on that
     side); the eigenvectors, and the eigenvalues inside the bounds, are kept, so a
     covariance inside them in every direction comes back unchanged (bitwise)."""
-    lam, V = np.linalg.eigh(cov)
     lo = -np.inf if var_min is None else var_min
     hi = np.inf if var_max is None else var_max
+    if lo > hi:
+        raise ValueError(f"clip_eigenvalues: var_min {var_min} is above var_max {var_max}")
+    lam, V = np.linalg.eigh(cov)
     out = (lam < lo) | (lam > hi)
     if not out.any():
         return cov

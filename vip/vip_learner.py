@@ -346,12 +346,12 @@ class VIP(HistoryLearner):
     @classmethod
     def check_params(cls, values: dict) -> None:
         if values["N"] < values["n_act"]:
-            raise hp.ParamError(
-                "N",
-                values["N"],
-                f"N (history window) must be >= n_act, got N={values['N']}, "
-                f"n_act={values['n_act']}",
-            )
+            raise hp.ParamError("N", values["N"], f"N (history window) must be >= n_act, got "
+                                f"N={values['N']}, n_act={values['n_act']}")  # fmt: skip
+        low, high = values["policy_var_min"], values["policy_var_max"]
+        if low is not None and high is not None and low > high:
+            raise hp.ParamError("policy_var_min", low, f"policy_var_min must be <= "
+                                f"policy_var_max, got {low} > {high}")  # fmt: skip
 
     def _reset(self) -> None:
         super()._reset()
