@@ -63,9 +63,8 @@ Decisions where the paper is silent (each is a constructor argument):
   samples, so ``Sigma``'s determinant drops out, and along directions the samples barely
   span a ``Sigma`` far wider than them (``C_0``'s ``k`` at 600-3000 in policies
   recomputed from checkpoints) changes the KL little; such a policy samples the box's
-  edges. ``policy_var_max = 1/12``, the box's own variance, asks whether those spikes hold
-  VIP back (a reading, not shown). Both bound the fitted policy only: the start
-  (``mean0``, ``_start_var``) is the user's, and ``last_policy`` keeps the unbounded one.
+  edges. ``policy_var_max = 1/12``, the box's variance, asks if those spikes hold VIP back
+  (a reading, not shown). Both bound the fitted policy only; ``last_policy`` is unbounded.
 - The meta-parameters start at ``alpha = 1``, ``k = 1``, ``c_j = c_init`` and are carried
   over from one iteration ``l`` to the next. ``warm_start``: where the optimiser starts
   the ``v_i`` of iteration ``l``: ``"target"`` (default) at the tempered ``p_R`` of that
