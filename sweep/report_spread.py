@@ -113,15 +113,19 @@ def c0_sigma2(params: dict) -> float | None:
 def spread_floor(params: dict) -> float | None:
     """The spread below which a VIP line's policy may not shrink: the root of its logged
     ``policy_var_min`` (:func:`vip.gaussian.clip_eigenvalues`); None where unset."""
-    var_min = _one_number(params.get("policy_var_min", "None"))
-    return None if var_min is None else var_min**0.5
+    return _root(params, "policy_var_min")
 
 
 def spread_cap(params: dict) -> float | None:
     """The root of a VIP line's logged ``policy_var_max``, its largest eigenvalue: no
     ``policy_sd`` (a root mean of the eigenvalues) can rise above it; None where unset."""
-    var_max = _one_number(params.get("policy_var_max", "None"))
-    return None if var_max is None else var_max**0.5
+    return _root(params, "policy_var_max")
+
+
+def _root(params: dict, key: str) -> float | None:
+    """The square root of a logged variance, None where unset."""
+    var = _one_number(params.get(key, "None"))
+    return None if var is None else var**0.5
 
 
 def _one_number(value) -> float | None:

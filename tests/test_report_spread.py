@@ -70,6 +70,12 @@ def test_spread_floor_is_the_root_of_policy_var_min_where_set():
     assert report_spread.spread_floor({"init_action_var": "0.002"}) is None  # before it existed
 
 
+def bound_lines(variant, params, style):
+    """The horizontal lines of one style the figure draws for a one-trial line."""
+    fig = report_spread._figure({variant: ([(0, np.zeros(3), np.ones(3))], 1, params)})
+    return [line for line in fig.axes[0].lines if line.get_linestyle() == style]
+
+
 def test_a_floored_line_is_drawn_with_its_floor(tmp_path):
     exp = Experiment("fig5b-four-link-start", "c", [
         point("VIP floored", {"init_action_var": "0.002", "policy_var_min": "0.0001"},
@@ -78,9 +84,7 @@ def test_a_floored_line_is_drawn_with_its_floor(tmp_path):
     text = report_spread.spread_section(Context(Reader(exp), tmp_path, ""))
     assert "`VIP floored` | 1 of 1 | 0: 0.0447 -> [0.01, 0.3] -> 0.01" in text
     assert "the policy of `VIP floored` may not shrink below the root of its" in text
-    (floor,) = [line for line in report_spread._figure(
-        {"VIP floored": ([(0, np.zeros(3), np.ones(3))], 1, exp.points[0].params)}
-    ).axes[0].lines if line.get_linestyle() == "--"]  # fmt: skip
+    (floor,) = bound_lines("VIP floored", exp.points[0].params, "--")
     assert floor.get_ydata()[0] == 0.01  # the dashed line at sqrt(policy_var_min)
 
 
@@ -95,7 +99,5 @@ def test_a_capped_line_is_drawn_with_its_cap(tmp_path):
     text = report_spread.spread_section(Context(Reader(exp), tmp_path, ""))
     assert "the policy of `VIP capped` may not grow above the root of its" in text
     assert "may not shrink below" not in text  # no floor set
-    (cap,) = [line for line in report_spread._figure(
-        {"VIP capped": ([(0, np.zeros(3), np.ones(3))], 1, exp.points[0].params)}
-    ).axes[0].lines if line.get_linestyle() == "-."]  # fmt: skip
+    (cap,) = bound_lines("VIP capped", exp.points[0].params, "-.")
     assert cap.get_ydata()[0] == 0.5  # the dash-dotted line at sqrt(policy_var_max)
