@@ -70,6 +70,12 @@ def test_spread_floor_is_the_root_of_policy_var_min_where_set():
     assert report_spread.spread_floor({"init_action_var": "0.002"}) is None  # before it existed
 
 
+def one_line_section(tmp_path, variant, params, spreads):
+    """The spread section of a one-point experiment, and that point's parameters."""
+    exp = Experiment("fig5b-four-link-start", "c", [point(variant, params, spreads)])
+    return report_spread.spread_section(Context(Reader(exp), tmp_path, "")), params
+
+
 def bound_lines(variant, params, style):
     """The horizontal lines of one style the figure draws for a one-trial line."""
     fig = report_spread._figure({variant: ([(0, np.zeros(3), np.ones(3))], 1, params)})
@@ -77,14 +83,15 @@ def bound_lines(variant, params, style):
 
 
 def test_a_floored_line_is_drawn_with_its_floor(tmp_path):
-    exp = Experiment("fig5b-four-link-start", "c", [
-        point("VIP floored", {"init_action_var": "0.002", "policy_var_min": "0.0001"},
-              [[0.0447, 0.3, 0.01]]),
-    ])  # fmt: skip
-    text = report_spread.spread_section(Context(Reader(exp), tmp_path, ""))
+    text, params = one_line_section(
+        tmp_path,
+        "VIP floored",
+        {"init_action_var": "0.002", "policy_var_min": "0.0001"},
+        [[0.0447, 0.3, 0.01]],
+    )
     assert "`VIP floored` | 1 of 1 | 0: 0.0447 -> [0.01, 0.3] -> 0.01" in text
     assert "the policy of `VIP floored` may not shrink below the root of its" in text
-    (floor,) = bound_lines("VIP floored", exp.points[0].params, "--")
+    (floor,) = bound_lines("VIP floored", params, "--")
     assert floor.get_ydata()[0] == 0.01  # the dashed line at sqrt(policy_var_min)
 
 
@@ -92,12 +99,13 @@ def test_a_capped_line_is_drawn_with_its_cap(tmp_path):
     assert report_spread.spread_cap({"policy_var_max": "0.25"}) == 0.5
     assert report_spread.spread_cap({"policy_var_max": "None"}) is None
     assert report_spread.spread_cap({"init_action_var": "0.002"}) is None  # before it existed
-    exp = Experiment("fig5b-four-link-start", "c", [
-        point("VIP capped", {"init_action_var": "0.002", "policy_var_max": "0.25"},
-              [[0.0447, 0.5, 0.1]]),
-    ])  # fmt: skip
-    text = report_spread.spread_section(Context(Reader(exp), tmp_path, ""))
+    text, params = one_line_section(
+        tmp_path,
+        "VIP capped",
+        {"init_action_var": "0.002", "policy_var_max": "0.25"},
+        [[0.0447, 0.5, 0.1]],
+    )
     assert "the policy of `VIP capped` may not grow above the root of its" in text
     assert "may not shrink below" not in text  # no floor set
-    (cap,) = bound_lines("VIP capped", exp.points[0].params, "-.")
+    (cap,) = bound_lines("VIP capped", params, "-.")
     assert cap.get_ydata()[0] == 0.5  # the dash-dotted line at sqrt(policy_var_max)
