@@ -475,3 +475,16 @@ variants:
     sweep:
       budget.situations_per_batch:
       - 1
+  VIP-I sigma2 0.002 no rho spread cap one policy a batch N 3000 torque x1.25:
+    projection: I
+    hyper:
+      init_action_var: 0.002
+      N: 3000
+      use_rho: false
+      policy_var_max: 0.08333333333333333
+    plant:
+      options:
+        torque_scale: 1.25
+    sweep:
+      budget.situations_per_batch:
+      - 1
