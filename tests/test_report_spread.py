@@ -71,9 +71,9 @@ def test_spread_floor_is_the_root_of_policy_var_min_where_set():
 
 
 def one_line_section(tmp_path, variant, params, spreads):
-    """The spread section of a one-point experiment, and that point's parameters."""
+    """The spread section of a one-point experiment."""
     exp = Experiment("fig5b-four-link-start", "c", [point(variant, params, spreads)])
-    return report_spread.spread_section(Context(Reader(exp), tmp_path, "")), params
+    return report_spread.spread_section(Context(Reader(exp), tmp_path, ""))
 
 
 def bound_lines(variant, params, style):
@@ -83,12 +83,8 @@ def bound_lines(variant, params, style):
 
 
 def test_a_floored_line_is_drawn_with_its_floor(tmp_path):
-    text, params = one_line_section(
-        tmp_path,
-        "VIP floored",
-        {"init_action_var": "0.002", "policy_var_min": "0.0001"},
-        [[0.0447, 0.3, 0.01]],
-    )
+    params = {"init_action_var": "0.002", "policy_var_min": "0.0001"}
+    text = one_line_section(tmp_path, "VIP floored", params, [[0.0447, 0.3, 0.01]])
     assert "`VIP floored` | 1 of 1 | 0: 0.0447 -> [0.01, 0.3] -> 0.01" in text
     assert "the policy of `VIP floored` may not shrink below the root of its" in text
     (floor,) = bound_lines("VIP floored", params, "--")
@@ -99,12 +95,8 @@ def test_a_capped_line_is_drawn_with_its_cap(tmp_path):
     assert report_spread.spread_cap({"policy_var_max": "0.25"}) == 0.5
     assert report_spread.spread_cap({"policy_var_max": "None"}) is None
     assert report_spread.spread_cap({"init_action_var": "0.002"}) is None  # before it existed
-    text, params = one_line_section(
-        tmp_path,
-        "VIP capped",
-        {"init_action_var": "0.002", "policy_var_max": "0.25"},
-        [[0.0447, 0.5, 0.1]],
-    )
+    params = {"init_action_var": "0.002", "policy_var_max": "0.25"}
+    text = one_line_section(tmp_path, "VIP capped", params, [[0.0447, 0.5, 0.1]])
     assert "the policy of `VIP capped` may not grow above the root of its" in text
     assert "may not shrink below" not in text  # no floor set
     (cap,) = bound_lines("VIP capped", params, "-.")
